@@ -1,0 +1,1 @@
+"""The paper's mathematics, pure numpy/scipy: costs, prediction, hindsight optimisation."""

@@ -1,0 +1,149 @@
+"""The paper's metrics (and a few beyond it) as pure functions of an episode log.
+
+Paper, "Human-Robot Teaming Experiment", Metrics: minimum hand-robot distance;
+percent of trial time with that distance under 8 cm ("in collision"); human,
+robot and total task duration (total: the later of the two); human idle time,
+the time the hands are still and not doing the task, counted only while the
+robot is still executing its tasks; idle percent = idle time / human trial
+duration. Beyond the paper (Lasota & Shah 2015): robot idle time, percent of
+concurrent motion, minimum clearance between any human and robot link, and the
+share of ticks the belief's top box is the one the person is heading for.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+METRIC_NAMES: tuple[str, ...] = (
+    "min_distance_m",
+    "collision_pct",
+    "collided",
+    "human_duration_s",
+    "robot_duration_s",
+    "total_duration_s",
+    "idle_s",
+    "idle_pct",
+    "min_clearance_m",
+    "robot_idle_s",
+    "concurrent_motion_pct",
+    "prediction_accuracy",
+    "completed",
+)
+"""Every metric ``episode_metrics`` returns, in the column order of ``episodes.csv``."""
+
+PAPER_METRICS: tuple[str, ...] = METRIC_NAMES[:8]
+"""The metrics the paper reports (``collided`` is its per-trial collision count)."""
+
+
+@dataclass(frozen=True)
+class MetricsConfig:
+    """Thresholds of the metrics ([metrics] section)."""
+
+    collision_threshold_m: float = 0.08
+    """Hand-robot distance below which the paper counts a collision (8 cm)."""
+    idle_speed_mps: float = 0.03
+    """A hand slower than this is still [prior: a still hand, well under tying motions]."""
+    min_idle_bout_s: float = 0.3
+    """Stillness shorter than this is not scored as idle (a video coder's resolution) [prior]."""
+    robot_idle_speed_mps: float = 0.01
+    """A tool slower than this is not moving (m/s)."""
+
+    def __post_init__(self) -> None:
+        for name in ("collision_threshold_m", "idle_speed_mps", "robot_idle_speed_mps"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"MetricsConfig.{name} = {value!r}: expected a number > 0")
+        if not (np.isfinite(self.min_idle_bout_s) and self.min_idle_bout_s >= 0):
+            raise ValueError(
+                f"MetricsConfig.min_idle_bout_s = {self.min_idle_bout_s!r}: expected a duration >= 0 s"
+            )
+
+
+def bouts_at_least(flags: NDArray[np.bool_], min_ticks: int) -> NDArray[np.bool_]:
+    """``flags`` with every run of True shorter than ``min_ticks`` set to False."""
+    flags = np.asarray(flags, dtype=bool)
+    if min_ticks <= 1 or not flags.any():
+        return flags.copy()
+    padded = np.r_[False, flags, False].astype(np.int8)
+    edges = np.diff(padded)
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    out = np.zeros_like(flags)
+    for s, e in zip(starts, ends):
+        if e - s >= min_ticks:
+            out[s:e] = True
+    return out
+
+
+def idle_flags(log: pd.DataFrame, config: MetricsConfig, dt_s: float) -> NDArray[np.bool_]:
+    """Per tick: the person is idle (hand still, not tying, not done, robot not done).
+
+    Stillness counts only in bouts of at least ``min_idle_bout_s``.
+    """
+    still = log["hand_speed_mps"].to_numpy() < config.idle_speed_mps
+    working = log["human_activity"].to_numpy() == "tie"
+    human_done = log["human_done"].to_numpy(dtype=bool)
+    robot_done = log["robot_done"].to_numpy(dtype=bool)
+    candidate = still & ~working & ~human_done
+    bouts = bouts_at_least(candidate, int(round(config.min_idle_bout_s / dt_s)))
+    return bouts & ~robot_done
+
+
+def prediction_accuracy(log: pd.DataFrame) -> float:
+    """Share of ticks (person heading for a box, belief logged) whose top-belief box is that box."""
+    belief_cols = [c for c in log.columns if c.startswith("belief_")]
+    if not belief_cols:
+        return float("nan")
+    belief = log[belief_cols].to_numpy(dtype=float)
+    goal = log["human_goal_box"].to_numpy(dtype=float)
+    valid = np.isfinite(goal) & np.all(np.isfinite(belief), axis=1) & (belief.sum(axis=1) > 0)
+    if not valid.any():
+        return float("nan")
+    top = np.argmax(belief[valid], axis=1)
+    return float(np.mean(top == goal[valid].astype(int)))
+
+
+def episode_metrics(log: pd.DataFrame, config: MetricsConfig, dt_s: float,
+                    human_done_s: float | None, robot_done_s: float | None) -> dict[str, Any]:
+    """Every metric of ``METRIC_NAMES`` for one trial's per-tick ``log``.
+
+    ``dt_s`` is the control period; ``human_done_s`` / ``robot_done_s`` are the
+    times the person's and the robot's work ended (None if it never did: the
+    trial hit its time limit, and the durations are the time limit).
+    """
+    n_ticks = len(log)
+    t_end = float(log["t_s"].iloc[-1]) if n_ticks else 0.0
+    completed = human_done_s is not None and robot_done_s is not None
+    human_s = float(human_done_s) if human_done_s is not None else t_end
+    robot_s = float(robot_done_s) if robot_done_s is not None else t_end
+    total_s = max(human_s, robot_s)
+    distance = log["distance_m"].to_numpy(dtype=float)
+    in_trial = log["t_s"].to_numpy() <= total_s + 1e-9
+    under = (distance < config.collision_threshold_m) & in_trial
+    idle = idle_flags(log, config, dt_s)
+    hand_moving = log["hand_speed_mps"].to_numpy() >= config.idle_speed_mps
+    tool_moving = log["tool_speed_mps"].to_numpy() >= config.robot_idle_speed_mps
+    robot_working = ~log["robot_done"].to_numpy(dtype=bool)
+    human_working = ~log["human_done"].to_numpy(dtype=bool)
+    idle_s = float(idle.sum() * dt_s)
+    return {
+        "min_distance_m": float(np.min(distance)) if n_ticks else float("nan"),
+        "collision_pct": float(100.0 * under.sum() * dt_s / total_s) if total_s > 0 else 0.0,
+        "collided": bool(under.any()),
+        "human_duration_s": human_s,
+        "robot_duration_s": robot_s,
+        "total_duration_s": total_s,
+        "idle_s": idle_s,
+        "idle_pct": float(100.0 * idle_s / human_s) if human_s > 0 else 0.0,
+        "min_clearance_m": float(np.min(log["clearance_m"].to_numpy(dtype=float))) if n_ticks else float("nan"),
+        "robot_idle_s": float(np.sum(~tool_moving & robot_working) * dt_s),
+        "concurrent_motion_pct": float(
+            100.0 * np.sum(hand_moving & tool_moving & robot_working & human_working) * dt_s / total_s
+        ) if total_s > 0 else 0.0,
+        "prediction_accuracy": prediction_accuracy(log),
+        "completed": bool(completed),
+    }

@@ -1,0 +1,154 @@
+"""The scheduler contract: what a robot method sees each tick and what it returns.
+
+A scheduler is reset once per trial with a ``TaskView`` (the fixed geometry of
+the trial) and a ``numpy.random.Generator``, then asked every 50 Hz control
+tick for a ``RobotCommand`` given an ``Observation``. The observation holds the
+**tracked** hand (what the Kinect-like tracker reports), never the true hand.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+class TrackedHandLike(Protocol):
+    """What the tracker reports of the hand (see ``teaming.sim.tracker.TrackedHand``)."""
+
+    position: NDArray[np.float64]
+    state: str
+    age_s: float
+    new_sample: bool
+
+
+@dataclass(frozen=True)
+class TaskView:
+    """Geometry of one trial, fixed for its whole length; given to ``Scheduler.reset``.
+
+    Arrays: ``box_top_centres``, ``above_box``, ``approach``, ``stamp_down`` are
+    ``(n_boxes, 3)`` tool-tip targets in the world frame (m).
+    """
+
+    box_top_centres: NDArray[np.float64]
+    above_box: NDArray[np.float64]
+    approach: NDArray[np.float64]
+    stamp_down: NDArray[np.float64]
+    home_tool_position: NDArray[np.float64]
+    restricted: NDArray[np.bool_]
+    control_dt_s: float
+    max_tool_speed_mps: float
+
+    @property
+    def n_boxes(self) -> int:
+        """Number of boxes (robot goals and user goals alike)."""
+        return int(self.box_top_centres.shape[0])
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """The robot as the scheduler knows it: its own tool (stamp tip) and the other arm."""
+
+    tool_position: NDArray[np.float64]
+    tool_velocity: NDArray[np.float64]
+    left_tool_position: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TaskState:
+    """Progress of the task as the robot knows it (it sees which boxes are done)."""
+
+    stamped: NDArray[np.bool_]
+    tied: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Everything a scheduler may read at one control tick."""
+
+    t_s: float
+    tracked_hand: TrackedHandLike
+    robot: RobotState
+    task: TaskState
+
+
+@dataclass(frozen=True)
+class RobotCommand:
+    """The stamping arm's tool velocity (m/s, world frame) for the next control period.
+
+    ``goal_box`` is the box the robot is heading for (None when it has none, e.g.
+    waiting or going home); ``belief`` the scheduler's belief over the user's
+    boxes (None for methods that predict nothing); both are logged only.
+    """
+
+    tool_velocity_mps: NDArray[np.float64]
+    goal_box: int | None = None
+    belief: NDArray[np.float64] | None = None
+
+
+@dataclass(frozen=True)
+class PredictorConfig:
+    """How the robot predicts the participant's box from the tracked hand ([predictor]).
+
+    The cost's constants are the authors' (``teaming.inference.cost``). Each
+    new tracker sample is one observation: the hand's displacement since the
+    previous sample is the user input ``u``.
+    """
+
+    linear_slope: float = 2.25
+    """L of the value function (per m)."""
+    switch_distance_m: float = 0.07
+    """delta: distance at which the cost switches from constant to linear (m)."""
+    constant: float = 0.2
+    """c of the value function (per m)."""
+    nominal_hand_speed_mps: float = 1.0
+    """Hand speed that counts as a full step of the cost (FACTS.md: reach peak 0.5-1.3 m/s)."""
+    prediction_scale: float = 1.0
+    """Inverse temperature of the MaxEnt user model."""
+    probability_cap: float = 0.99
+    """Cap on the top probability so the belief can recover (the authors used 0.99)."""
+    target_offset_m: tuple[float, float, float] = (0.04, 0.0, 0.03)
+    """Where a tying hand is, from a box's top centre (toward the person, up), m."""
+    use_inferred: bool = False
+    """Also learn from samples the tracker marks "inferred" (held through a dropout)."""
+
+    def __post_init__(self) -> None:
+        for name in ("linear_slope", "constant", "nominal_hand_speed_mps", "prediction_scale"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"PredictorConfig.{name} = {value!r}: expected a number > 0")
+        if not (np.isfinite(self.switch_distance_m) and self.switch_distance_m > 0):
+            raise ValueError(
+                f"PredictorConfig.switch_distance_m = {self.switch_distance_m!r}: "
+                "expected a length > 0 m"
+            )
+        if not (0.0 < self.probability_cap <= 1.0):
+            raise ValueError(
+                f"PredictorConfig.probability_cap = {self.probability_cap!r}: expected a value in (0, 1]"
+            )
+        if len(self.target_offset_m) != 3 or not all(np.isfinite(self.target_offset_m)):
+            raise ValueError(
+                f"PredictorConfig.target_offset_m = {self.target_offset_m!r}: expected 3 finite lengths (m)"
+            )
+
+
+class Scheduler(abc.ABC):
+    """A robot method. Subclasses are registered with ``@register("name")``."""
+
+    name: str = "unnamed"
+
+    @abc.abstractmethod
+    def reset(self, task: TaskView, rng: np.random.Generator) -> None:
+        """Prepare for a new trial with the trial's geometry and its own random generator."""
+
+    @abc.abstractmethod
+    def act(self, obs: Observation) -> RobotCommand:
+        """The robot command for this control tick."""
+
+    def describe(self) -> dict[str, Any]:
+        """A small dict of what the scheduler is doing now, for logs (optional)."""
+        return {}
+

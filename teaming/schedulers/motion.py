@@ -1,0 +1,164 @@
+"""The robot's own motion planner: smooth Cartesian stamping actions and a tracker for them.
+
+Stands in for CHOMP on HERB (paper, "Human-Robot Teaming Experiment",
+Implementation): a stamping action starts where the tool is, rises to the
+transit height, travels above the boxes to the chosen box, descends, touches
+the top in a slow guarded move, settles, backs up and returns home. Each
+straight segment is timed by the minimum-jerk profile, so speed is zero at
+every waypoint and peaks at the segment's speed limit. Planning takes
+``planning_time_s`` before the robot moves, as CHOMP took time on HERB.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+MIN_JERK_PEAK = 1.875
+"""Peak of the minimum-jerk speed profile, in units of distance / duration."""
+
+
+@dataclass(frozen=True)
+class MotionConfig:
+    """Speeds and pauses of the robot's planned motions ([motion] section)."""
+
+    transit_speed_mps: float = 0.3
+    """Peak tool speed between home and boxes (FACTS.md: 0.2-0.5 m/s in HRI work)."""
+    approach_speed_mps: float = 0.04
+    """Peak tool speed of the guarded move down onto the box (FACTS.md: 0.02-0.05 m/s)."""
+    planning_time_s: float = 0.5
+    """Time the planner takes before each stamping action starts [prior]."""
+    settle_s: float = 0.5
+    """Pause with the stamp on the box (FACTS.md: 0.5 s settling pauses)."""
+    tracking_gain_per_s: float = 8.0
+    """Feedback gain pulling the tool back onto the planned path (1/s)."""
+    arrival_tolerance_m: float = 0.01
+    """How close to a waypoint counts as there (m)."""
+
+    def __post_init__(self) -> None:
+        for name in ("transit_speed_mps", "approach_speed_mps", "tracking_gain_per_s",
+                     "arrival_tolerance_m"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"MotionConfig.{name} = {value!r}: expected a number > 0")
+        for name in ("planning_time_s", "settle_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"MotionConfig.{name} = {value!r}: expected a duration >= 0 s")
+
+
+def min_jerk_duration_s(distance_m: float, peak_speed_mps: float) -> float:
+    """Duration (s) of a minimum-jerk move of ``distance_m`` whose peak speed is ``peak_speed_mps``."""
+    return MIN_JERK_PEAK * distance_m / peak_speed_mps
+
+
+class Trajectory:
+    """A piecewise path through waypoints, each segment minimum-jerk timed; pauses allowed.
+
+    ``waypoints`` is ``(n + 1, 3)``, ``durations_s`` is ``(n,)``; a segment whose
+    two waypoints coincide is a pause of its duration.
+    """
+
+    def __init__(self, waypoints: NDArray[np.float64], durations_s: NDArray[np.float64]):
+        self.waypoints = np.asarray(waypoints, dtype=float)
+        self.durations_s = np.asarray(durations_s, dtype=float)
+        if self.waypoints.ndim != 2 or self.waypoints.shape[1] != 3:
+            raise ValueError(f"waypoints must be (n, 3), got {self.waypoints.shape}")
+        if self.durations_s.shape != (self.waypoints.shape[0] - 1,):
+            raise ValueError("durations_s must have one entry per segment")
+        self.starts_s = np.concatenate([[0.0], np.cumsum(self.durations_s)])
+        self.duration_s = float(self.starts_s[-1])
+
+    def sample(self, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Reference position (m) and velocity (m/s) at ``t_s`` after the start."""
+        if t_s >= self.duration_s:
+            return self.waypoints[-1].copy(), np.zeros(3)
+        t_s = max(t_s, 0.0)
+        i = int(np.searchsorted(self.starts_s, t_s, side="right") - 1)
+        p0, p1 = self.waypoints[i], self.waypoints[i + 1]
+        T = self.durations_s[i]
+        if T <= 0.0:
+            return p1.copy(), np.zeros(3)
+        tau = (t_s - self.starts_s[i]) / T
+        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / T
+        return p0 + s * (p1 - p0), ds * (p1 - p0)
+
+
+def plan_path(points: NDArray[np.float64], speeds_mps: NDArray[np.float64],
+              pauses_s: NDArray[np.float64] | None = None) -> Trajectory:
+    """A trajectory through ``points`` (n, 3); segment i runs at peak ``speeds_mps[i]``.
+
+    ``pauses_s[i]`` (optional) is a stop at point i + 1 after segment i arrives.
+    """
+    points = np.asarray(points, dtype=float)
+    waypoints = [points[0]]
+    durations = []
+    for i in range(len(points) - 1):
+        length = float(np.linalg.norm(points[i + 1] - points[i]))
+        waypoints.append(points[i + 1])
+        durations.append(min_jerk_duration_s(length, float(speeds_mps[i])))
+        if pauses_s is not None and pauses_s[i] > 0:
+            waypoints.append(points[i + 1])
+            durations.append(float(pauses_s[i]))
+    return Trajectory(np.array(waypoints), np.array(durations))
+
+
+def stamping_action(start: NDArray[np.float64], approach: NDArray[np.float64],
+                    above: NDArray[np.float64], touch: NDArray[np.float64],
+                    end: NDArray[np.float64], config: MotionConfig) -> Trajectory:
+    """One stamping action: start -> over the box -> above -> touch, settle -> above -> over -> end.
+
+    ``start`` first rises to the transit height of ``approach`` before moving
+    sideways, so the tool never crosses the row at box height.
+    """
+    rise = np.array([start[0], start[1], max(start[2], approach[2])])
+    back = np.array([end[0], end[1], max(end[2], approach[2])])
+    points = np.array([start, rise, approach, above, touch, above, approach, back, end])
+    v, a = config.transit_speed_mps, config.approach_speed_mps
+    speeds = np.array([v, v, v, a, a, v, v, v])
+    pauses = np.zeros(len(speeds))
+    pauses[3] = config.settle_s  # on the box top
+    keep = np.r_[True, np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-9]
+    # Drop zero-length segments (e.g. start already at transit height), keeping pauses aligned.
+    idx = np.flatnonzero(keep)
+    seg_keep = keep[1:]
+    return plan_path(points[idx], speeds[seg_keep], pauses[seg_keep])
+
+
+def move_to(start: NDArray[np.float64], end: NDArray[np.float64], config: MotionConfig,
+            via_height_m: float | None = None) -> Trajectory:
+    """A transit move from ``start`` to ``end``, over ``via_height_m`` if given."""
+    points = [np.asarray(start, float)]
+    if via_height_m is not None:
+        points.append(np.array([start[0], start[1], max(start[2], via_height_m)]))
+        points.append(np.array([end[0], end[1], max(end[2], via_height_m)]))
+    points.append(np.asarray(end, float))
+    pts = np.array(points)
+    keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9]
+    pts = pts[keep]
+    if len(pts) == 1:
+        pts = np.array([pts[0], pts[0]])
+        return Trajectory(pts, np.array([0.0]))
+    return plan_path(pts, np.full(len(pts) - 1, config.transit_speed_mps))
+
+
+class TrajectoryFollower:
+    """Turns a planned trajectory into tool velocity commands with feedback onto the path."""
+
+    def __init__(self, trajectory: Trajectory, t0_s: float, gain_per_s: float):
+        self.trajectory = trajectory
+        self.t0_s = t0_s
+        self.gain_per_s = gain_per_s
+
+    def command(self, t_s: float, tool_position: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Tool velocity (m/s) for time ``t_s`` given where the tool is."""
+        p_ref, v_ref = self.trajectory.sample(t_s - self.t0_s)
+        return v_ref + self.gain_per_s * (p_ref - tool_position)
+
+    def finished(self, t_s: float, tool_position: NDArray[np.float64], tolerance_m: float) -> bool:
+        """True once the trajectory's time is up and the tool is at its end."""
+        return (t_s - self.t0_s >= self.trajectory.duration_s
+                and float(np.linalg.norm(tool_position - self.trajectory.waypoints[-1])) <= tolerance_m)

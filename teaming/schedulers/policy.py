@@ -1,0 +1,175 @@
+"""The paper's ``policy`` method: hindsight-optimisation teaming, re-planned every tick.
+
+Paper, section "Human-Robot Teaming": every control tick the robot follows the
+belief-weighted gradient of its value, where under each user goal the value is
+the min over the robot goals that goal does not restrict (and that are not yet
+done). A robot goal is achieved when the tool comes within ``epsilon`` of it:
+here the robot goals are the points at transit height over each box, and
+achieving one starts the stamping primitive (down, touch, settle, up). A change
+of the person's mind changes the belief and so the robot's course at once.
+
+Two guards keep the primitive consistent with the policy's own belief: a
+descent is not started, and a started one is abandoned (back up), while the
+person's probability of working on that box is at or above
+``abort_belief``. A user goal that leaves the robot no allowed box (the last
+box is the person's) pulls the robot toward a stand-off (home) instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teaming.inference.restriction import TeamingAction, teaming_action
+from teaming.schedulers.base import (
+    Observation,
+    PredictorConfig,
+    RobotCommand,
+    Scheduler,
+    TaskView,
+)
+from teaming.schedulers.motion import (
+    MotionConfig,
+    TrajectoryFollower,
+    move_to,
+    plan_path,
+)
+from teaming.schedulers.prediction import HandGoalPredictor
+from teaming.schedulers.registry import register
+
+_ZERO = np.zeros(3)
+
+
+@dataclass(frozen=True)
+class PolicyConfig:
+    """Parameters of the teaming policy ([policy] section)."""
+
+    max_speed_mps: float = 0.3
+    """Tool speed far from every target (the same transit speed as the planner's default)."""
+    epsilon_m: float = 0.02
+    """A robot goal is reached when the tool is this close to it (m)."""
+    abort_belief: float = 0.5
+    """No descent onto a box the person is this likely to be working on; abandon one under way."""
+    return_home_between_stamps: bool = True
+    """Go home after every stamp, as every stamping action of the paper ended (False: go on)."""
+
+    def __post_init__(self) -> None:
+        for name in ("max_speed_mps", "epsilon_m"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"PolicyConfig.{name} = {value!r}: expected a number > 0")
+        if not (0.0 < self.abort_belief <= 1.0):
+            raise ValueError(
+                f"PolicyConfig.abort_belief = {self.abort_belief!r}: expected a probability in (0, 1]"
+            )
+
+
+@register("policy")
+class PolicyScheduler(Scheduler):
+    """Hindsight-optimisation teaming over the belief; stamps on arrival."""
+
+    def __init__(self, motion: MotionConfig | None = None, predictor: PredictorConfig | None = None,
+                 policy: PolicyConfig | None = None, **_: object):
+        self.motion = motion or MotionConfig()
+        self.predictor_config = predictor or PredictorConfig()
+        self.config = policy or PolicyConfig()
+
+    def reset(self, task: TaskView, rng: np.random.Generator) -> None:
+        """Fresh belief; the robot seeks its first box."""
+        self.task = task
+        self.rng = rng
+        self.prediction = HandGoalPredictor(self.predictor_config, task.box_top_centres)
+        self._follower: TrajectoryFollower | None = None
+        self._stamp_box: int | None = None
+        self._descending = False
+        self._going_home = False
+        self._aborting = False
+        self.started_stamps: list[tuple[float, int]] = []
+        self.aborted_stamps: list[tuple[float, int]] = []
+        n = task.n_boxes
+        self._targets = task.approach[:, None, :]  # (n robot goals, 1 target, 3)
+        self._no_restriction = np.zeros((1, n), dtype=bool)
+
+    # -- the primitive -----------------------------------------------------------------
+    def _start_stamp(self, t: float, tool: NDArray[np.float64], k: int) -> None:
+        task, m = self.task, self.motion
+        points = np.array([tool, task.above_box[k], task.stamp_down[k], task.above_box[k],
+                           task.approach[k]])
+        speeds = np.array([m.transit_speed_mps, m.approach_speed_mps, m.approach_speed_mps,
+                           m.transit_speed_mps])
+        pauses = np.array([0.0, m.settle_s, 0.0, 0.0])
+        self._follower = TrajectoryFollower(plan_path(points, speeds, pauses), t, m.tracking_gain_per_s)
+        self._stamp_box, self._descending = k, True
+        self.started_stamps.append((t, k))
+
+    def _abort_stamp(self, t: float, tool: NDArray[np.float64]) -> None:
+        k = self._stamp_box
+        self.aborted_stamps.append((t, k))
+        self._follower = TrajectoryFollower(move_to(tool, self.task.approach[k], self.motion), t,
+                                            self.motion.tracking_gain_per_s)
+        self._descending = False
+        self._aborting = True
+
+    def _belief_on(self, k: int, obs: Observation) -> float:
+        belief = self.prediction.belief
+        return 0.0 if obs.task.tied.all() else float(belief[k])
+
+    # -- one tick ----------------------------------------------------------------------
+    def act(self, obs: Observation) -> RobotCommand:
+        """Follow the primitive if one is under way, else the teaming gradient."""
+        self.prediction.observe(obs)
+        belief = self.prediction.belief
+        t, tool = obs.t_s, obs.robot.tool_position
+        stamped = obs.task.stamped
+        tol = self.motion.arrival_tolerance_m
+        if self._follower is not None:
+            if self._descending and stamped[self._stamp_box]:
+                self._descending = False  # touched: the rest is backing up
+            if self._descending and self._belief_on(self._stamp_box, obs) >= self.config.abort_belief:
+                self._abort_stamp(t, tool)
+            if not self._follower.finished(t, tool, tol):
+                return RobotCommand(self._follower.command(t, tool), self._stamp_box, belief)
+            self._follower, self._stamp_box = None, None
+            if self._going_home or self._aborting:
+                self._going_home = self._aborting = False
+            elif self.config.return_home_between_stamps:
+                self._go_home(t, tool)
+                return RobotCommand(self._follower.command(t, tool), None, belief)
+        unstamped = ~stamped
+        home = self.task.home_tool_position
+        if not unstamped.any():
+            if np.linalg.norm(tool - home) > tol:
+                self._go_home(t, tool)
+                return RobotCommand(self._follower.command(t, tool), None, belief)
+            return RobotCommand(_ZERO, None, belief)
+        # Robot goals reached: within epsilon of an unstamped box's approach point.
+        distance = np.linalg.norm(self.task.approach - tool, axis=1)
+        for k in np.flatnonzero(unstamped & (distance <= self.config.epsilon_m)):
+            if self._belief_on(int(k), obs) < self.config.abort_belief:
+                self._start_stamp(t, tool, int(k))
+                return RobotCommand(self._follower.command(t, tool), int(k), belief)
+        if obs.task.tied.all():
+            user_belief, restricted = np.ones(1), self._no_restriction
+        else:
+            user_belief, restricted = belief, self.task.restricted
+        result = teaming_action(user_belief, tool, self._targets, restricted,
+                                robot_goal_done=stamped, standoff_target=home,
+                                max_speed_mps=self.config.max_speed_mps)
+        velocity, goal = _action_and_goal(result)
+        return RobotCommand(velocity, goal, belief)
+
+    def _go_home(self, t: float, tool: NDArray[np.float64]) -> None:
+        self._follower = TrajectoryFollower(
+            move_to(tool, self.task.home_tool_position, self.motion,
+                    via_height_m=float(self.task.approach[0, 2])),
+            t, self.motion.tracking_gain_per_s)
+        self._going_home = True
+
+
+def _action_and_goal(result: TeamingAction) -> tuple[NDArray[np.float64], int | None]:
+    """The velocity of a teaming decision and the robot goal most of the belief heads for."""
+    if result.standoff_belief >= result.robot_goal_belief.max(initial=0.0):
+        return result.action_mps, None
+    return result.action_mps, int(np.argmax(result.robot_goal_belief))

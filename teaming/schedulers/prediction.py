@@ -1,0 +1,62 @@
+"""The robot's belief over which box the person is working toward, from the tracked hand.
+
+Paper, sections "User Prediction" and "Human-Robot Teaming": the belief over
+user goals is updated from user inputs only (the hand's motion, never the
+robot's), with the alpha/delta cost; achieved goals (tied boxes) leave the
+goal set. Each user goal is one target: where a tying hand is on that box.
+
+The tracker reports a new sample at 30 Hz and holds it in between. The belief
+is updated every control tick from the held signal: the displacement terms
+telescope, so the evidence of a reach is the same as updating at the sample
+rate, while a still hand accrues the per-tick cost at the control rate. Ticks
+whose sample is not "tracked" (a dropout) are skipped, so a frozen sample is
+not read as a still hand.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teaming.inference.cost import DistanceCost
+from teaming.inference.predictor import GoalPredictor
+from teaming.schedulers.base import Observation, PredictorConfig
+
+
+class HandGoalPredictor:
+    """Belief over the boxes, ``(n_boxes,)``; a tied box has probability 0."""
+
+    def __init__(self, config: PredictorConfig, box_top_centres: NDArray[np.float64],
+                 control_dt_s: float = 0.02):
+        self.config = config
+        tops = np.asarray(box_top_centres, dtype=float)
+        self.targets = tops + np.asarray(config.target_offset_m, dtype=float)
+        cost = DistanceCost(linear_slope=config.linear_slope, delta_m=config.switch_distance_m,
+                            constant_slope=config.constant, step_m=config.nominal_hand_speed_mps * control_dt_s)
+        n = tops.shape[0]
+        cap = config.probability_cap if config.probability_cap < 1.0 and n > 1 else None
+        self._predictor = GoalPredictor([t[None, :] for t in self.targets], cost=cost, cap=cap,
+                                        prediction_scale=config.prediction_scale)
+        self._removed = np.zeros(n, dtype=bool)
+        self._last: NDArray[np.float64] | None = None
+        self._states = ("tracked", "inferred") if config.use_inferred else ("tracked",)
+        self.belief = self._predictor.belief.copy()
+
+    def observe(self, obs: Observation) -> NDArray[np.float64]:
+        """Remove newly tied boxes, learn from the tracked hand, return the belief."""
+        newly_tied = obs.task.tied & ~self._removed
+        for k in np.flatnonzero(newly_tied):
+            self._removed[k] = True
+            if not self._removed.all():
+                self._predictor.remove(int(k))
+        if self._removed.all():
+            self.belief = np.zeros_like(self.belief)
+            return self.belief
+        hand = obs.tracked_hand
+        if hand.state in self._states:
+            x = np.asarray(hand.position, dtype=float)
+            if self._last is not None:
+                self._predictor.update(self._last, x - self._last)
+            self._last = x
+        self.belief = np.where(self._removed, 0.0, self._predictor.belief)
+        return self.belief

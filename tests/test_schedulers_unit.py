@@ -125,9 +125,10 @@ def test_plan_waits_without_confidence_then_commits_once_per_box():
     assert all(c["confidence"] >= 0.5 and c["predicted_goal"] == 0 for c in scheduler.commitments)
 
 
+@pytest.mark.parametrize("name", ["policy", "policy_fast"])
 @pytest.mark.parametrize("person_box", [0, 1, 2, 3])
-def test_policy_never_approaches_the_box_the_belief_is_on(person_box):
-    scheduler = make("policy")
+def test_policy_never_approaches_the_box_the_belief_is_on(name, person_box):
+    scheduler = make(name)
     scheduler.reset(task_view(), np.random.default_rng(0))
     robot = KinematicRobot()
     hand = Hand(TOPS[person_box] + TIE_OFFSET)
@@ -148,8 +149,9 @@ def test_policy_never_approaches_the_box_the_belief_is_on(person_box):
     assert lowest_over_box > 0.12  # never lower than transit height over the person's box
 
 
-def test_policy_holds_back_when_only_the_persons_box_is_left():
-    scheduler = make("policy")
+@pytest.mark.parametrize("name", ["policy", "policy_fast"])
+def test_policy_holds_back_when_only_the_persons_box_is_left(name):
+    scheduler = make(name)
     scheduler.reset(task_view(), np.random.default_rng(0))
     robot = KinematicRobot()
     robot.stamped[[0, 1, 3]] = True

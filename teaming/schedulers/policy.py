@@ -127,7 +127,7 @@ class PolicyScheduler(Scheduler):
         if self._follower is not None:
             if self._descending and stamped[self._stamp_box]:
                 self._descending = False  # touched: the rest is backing up
-            if self._descending and self._belief_on(self._stamp_box, obs) >= self.config.abort_belief:
+            if self._descending and self.should_abort(obs, self._stamp_box):
                 self._abort_stamp(t, tool)
             if not self._follower.finished(t, tool, tol):
                 return RobotCommand(self._follower.command(t, tool), self._stamp_box, belief)
@@ -158,7 +158,16 @@ class PolicyScheduler(Scheduler):
                                 robot_goal_done=stamped, standoff_target=home,
                                 max_speed_mps=self.config.max_speed_mps)
         velocity, goal = _action_and_goal(result)
-        return RobotCommand(velocity, goal, belief)
+        return RobotCommand(self.shape_velocity(obs, result, velocity), goal, belief)
+
+    def should_abort(self, obs: Observation, box: int) -> bool:
+        """Abandon the descent onto ``box``: the person is likely working on it."""
+        return self._belief_on(box, obs) >= self.config.abort_belief
+
+    def shape_velocity(self, obs: Observation, result: TeamingAction,
+                       velocity: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The teaming action's velocity as commanded (the paper's policy: unchanged)."""
+        return velocity
 
     def _go_home(self, t: float, tool: NDArray[np.float64]) -> None:
         self._follower = TrajectoryFollower(

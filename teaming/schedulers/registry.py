@@ -29,7 +29,7 @@ def register(name: str) -> Callable[[T], T]:
 
 def _load_builtin() -> None:
     # Importing the modules runs their @register decorators.
-    from teaming.schedulers import fixed, plan, policy  # noqa: F401
+    from teaming.schedulers import fixed, plan, policy, policy_fast  # noqa: F401
 
 
 def available() -> list[str]:

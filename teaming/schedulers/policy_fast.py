@@ -1,0 +1,115 @@
+"""``policy_fast``: the paper's teaming policy made quick, beyond the paper.
+
+The paper's policy never came under 8 cm but was the slowest robot (64.6 s vs
+46.4 s for fixed), and the paper names the open problem of a policy as fast
+as the others that keeps its zero collisions. This scheduler keeps the
+paper's decision rule (hindsight-optimisation teaming over the belief, goal
+restriction set, re-planned every tick) and changes how it moves:
+
+- no return home between stamps: after backing up from a box it goes on to
+  the next (the goal set is re-evaluated at once);
+- a speed profile from the belief: full speed when the belief agrees on where
+  the robot should go (the belief mass heading for the chosen robot goal),
+  slower when it is split, since a split belief is when the person's next
+  move matters most;
+- speed and separation monitoring (ISO/TS 15066 style) on the tracked hand:
+  the part of the motion that closes in on the hand falls linearly from
+  ``slow_within_m`` to zero at ``stop_within_m`` (passing by and moving away
+  stay free, so the robot never freezes in the person's way), and a descent is
+  abandoned when the hand comes within ``stop_within_m``.
+Because it departs from the paper's method it has its own name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teaming.inference.restriction import TeamingAction
+from teaming.schedulers.base import Observation, PredictorConfig
+from teaming.schedulers.motion import MotionConfig
+from teaming.schedulers.policy import PolicyConfig, PolicyScheduler
+from teaming.schedulers.registry import register
+
+
+@dataclass(frozen=True)
+class FastPolicyConfig:
+    """Parameters of ``policy_fast`` ([policy_fast] section)."""
+
+    max_speed_mps: float = 0.45
+    """Tool speed far from targets with a confident belief (FACTS.md: 0.2-0.5 m/s in HRI)."""
+    min_speed_fraction: float = 0.5
+    """Fraction of ``max_speed_mps`` kept when no belief mass agrees on the robot's goal."""
+    slow_within_m: float = 0.35
+    """Tracked hand closer than this to the tool slows the robot (m)."""
+    stop_within_m: float = 0.15
+    """Tracked hand this close stops the robot and abandons a descent (m)."""
+    epsilon_m: float = 0.02
+    """A robot goal is reached when the tool is this close to it (m)."""
+    abort_belief: float = 0.5
+    """No descent onto a box the person is this likely to be working on."""
+
+    def __post_init__(self) -> None:
+        for name in ("max_speed_mps", "slow_within_m", "stop_within_m", "epsilon_m"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"FastPolicyConfig.{name} = {value!r}: expected a number > 0")
+        if not (0.0 <= self.min_speed_fraction <= 1.0):
+            raise ValueError(f"FastPolicyConfig.min_speed_fraction = {self.min_speed_fraction!r}: "
+                             "expected a fraction in [0, 1]")
+        if not (0.0 < self.abort_belief <= 1.0):
+            raise ValueError(f"FastPolicyConfig.abort_belief = {self.abort_belief!r}: "
+                             "expected a probability in (0, 1]")
+        if self.stop_within_m >= self.slow_within_m:
+            raise ValueError(f"FastPolicyConfig.stop_within_m = {self.stop_within_m!r}: "
+                             f"expected less than slow_within_m = {self.slow_within_m!r}")
+
+
+@register("policy_fast")
+class FastPolicyScheduler(PolicyScheduler):
+    """The teaming policy with continuous motion, a belief speed profile and separation monitoring."""
+
+    def __init__(self, motion: MotionConfig | None = None, predictor: PredictorConfig | None = None,
+                 policy_fast: FastPolicyConfig | None = None, **_: object):
+        self.fast = policy_fast or FastPolicyConfig()
+        motion = motion or MotionConfig()
+        super().__init__(
+            motion=replace(motion, transit_speed_mps=max(motion.transit_speed_mps, self.fast.max_speed_mps)),
+            predictor=predictor,
+            policy=PolicyConfig(max_speed_mps=self.fast.max_speed_mps, epsilon_m=self.fast.epsilon_m,
+                                abort_belief=self.fast.abort_belief, return_home_between_stamps=False))
+
+    def _hand_distance(self, obs: Observation) -> float:
+        hand = obs.tracked_hand
+        if hand.state == "lost":
+            return 0.0  # a lost hand could be anywhere: be as careful as if it were close
+        return float(np.linalg.norm(np.asarray(hand.position) - obs.robot.tool_position))
+
+    def should_abort(self, obs: Observation, box: int) -> bool:
+        """Abandon the descent if the person is likely on the box or their hand is close."""
+        return super().should_abort(obs, box) or self._hand_distance(obs) <= self.fast.stop_within_m
+
+    def shape_velocity(self, obs: Observation, result: TeamingAction,
+                       velocity: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Scale by belief agreement; near the hand, remove the part of the motion toward it.
+
+        Motion along or away from the hand is kept, so the robot can always pass
+        by or leave; only closing in is slowed, to zero at ``stop_within_m``.
+        """
+        f = self.fast
+        agreement = float(result.robot_goal_belief.max(initial=0.0))
+        velocity = velocity * (f.min_speed_fraction + (1.0 - f.min_speed_fraction) * agreement)
+        distance = self._hand_distance(obs)
+        if distance >= f.slow_within_m:
+            return velocity
+        allowed = np.clip((distance - f.stop_within_m) / (f.slow_within_m - f.stop_within_m), 0.0, 1.0)
+        hand = np.asarray(obs.tracked_hand.position, dtype=float)
+        toward = hand - obs.robot.tool_position
+        norm = np.linalg.norm(toward)
+        if norm == 0.0 or obs.tracked_hand.state == "lost":
+            return velocity * allowed
+        toward /= norm
+        closing = max(0.0, float(velocity @ toward))
+        return velocity - (1.0 - allowed) * closing * toward

@@ -1,0 +1,64 @@
+"""What the three analysis CLIs share: arguments, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Callable, NoReturn
+
+from analysis.load import ResultsError
+from teaming import paper
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _alpha(value: str) -> float:
+    try:
+        alpha = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a number: expected a significance level between 0 and 1") from None
+    if not (0 < alpha < 1):
+        raise argparse.ArgumentTypeError(f"{value!r}: expected a significance level between 0 and 1 (e.g. 0.05)")
+    return alpha
+
+
+def _metrics(value: str) -> tuple[str, ...]:
+    names = tuple(m.strip() for m in value.split(",") if m.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(f"{value!r}: expected comma-separated column names of episodes.csv")
+    return names
+
+
+def parser(prog: str, description: str) -> OneLineParser:
+    """A parser with RESULTS_DIR, --alpha and --metrics."""
+    p = OneLineParser(prog=f"python -m {prog}", description=description)
+    p.add_argument("results_dir", metavar="RESULTS_DIR", type=Path, help="a results folder written by python -m teaming.run")
+    p.add_argument(
+        "--alpha", type=_alpha, default=paper.ALPHA, help=f"significance level (default {paper.ALPHA}, the paper's)"
+    )
+    p.add_argument(
+        "--metrics",
+        type=_metrics,
+        default=None,
+        help="comma-separated metrics to analyse (default: the paper's teaming metrics and those beyond it found in the data)",
+    )
+    return p
+
+
+def run(prog: str, body: Callable[[], None]) -> int:
+    """Runs ``body``; a :class:`ResultsError` or a file-system error becomes one stderr line and status 2."""
+    try:
+        body()
+    except ResultsError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"{prog}: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
+    return 0

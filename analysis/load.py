@@ -1,0 +1,147 @@
+"""Reading a results folder (``manifest.json`` + ``episodes.csv`` / ``.parquet``) into memory.
+
+The folder's format is fixed in ``docs/interfaces.md``; this module checks what the
+analysis relies on and turns every problem into one readable :class:`ResultsError`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+BOOL_COLUMNS: tuple[str, ...] = ("collided", "completed")
+"""Columns of ``episodes.csv`` that hold True/False."""
+
+BOOKKEEPING_COLUMNS: tuple[str, ...] = ("participant", "condition", "order", "seed", "wall_time_s", "sim_steps")
+"""Columns of ``episodes.csv`` that describe a trial rather than measure it."""
+
+_TRUE = {"true", "1", "yes"}
+_FALSE = {"false", "0", "no"}
+
+
+class ResultsError(ValueError):
+    """A results folder the analysis cannot read; the message is one line for the user."""
+
+
+@dataclass(frozen=True)
+class Results:
+    """A results folder in memory.
+
+    ``episodes``: one row per successful trial, sorted by participant, then by
+    condition in ``conditions`` order. ``conditions``: the conditions that have
+    at least one trial, in the manifest's order; ``empty_conditions``: those the
+    manifest names but no trial of which succeeded. ``failed_trials``: the
+    manifest's trial records whose ``error`` is set.
+    """
+
+    path: Path
+    manifest: dict[str, Any]
+    episodes: pd.DataFrame
+    conditions: tuple[str, ...]
+    source: str
+    empty_conditions: tuple[str, ...] = ()
+    failed_trials: tuple[dict[str, Any], ...] = field(default_factory=tuple)
+
+    @property
+    def name(self) -> str:
+        """The study's config name (the folder's name if the manifest has none)."""
+        return str(self.manifest.get("name") or self.path.name)
+
+
+def _read_manifest(path: Path) -> dict[str, Any]:
+    manifest_path = path / "manifest.json"
+    if not manifest_path.exists():
+        return {}
+    try:
+        manifest = json.loads(manifest_path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResultsError(f"{manifest_path}: not readable JSON ({error})") from None
+    if not isinstance(manifest, dict):
+        raise ResultsError(f"{manifest_path}: expected a JSON object, got {type(manifest).__name__}")
+    return manifest
+
+
+def _read_episodes(path: Path) -> tuple[pd.DataFrame, str]:
+    parquet, csv = path / "episodes.parquet", path / "episodes.csv"
+    have_pyarrow = importlib.util.find_spec("pyarrow") is not None
+    try:
+        if parquet.exists() and have_pyarrow:
+            return pd.read_parquet(parquet), parquet.name
+        if csv.exists():
+            return pd.read_csv(csv), csv.name
+    except Exception as error:  # a damaged file: any reader error becomes one line
+        raise ResultsError(f"{path}: cannot read episodes ({type(error).__name__}: {error})") from None
+    if parquet.exists():
+        raise ResultsError(f'{parquet}: reading it needs pyarrow (pip install "teaming[parquet]"), and there is no episodes.csv')
+    raise ResultsError(f"{path}: no episodes.csv in this folder (is it a results folder written by python -m teaming.run?)")
+
+
+def _as_bool(column: pd.Series, name: str, source: str) -> pd.Series:
+    if pd.api.types.is_bool_dtype(column):
+        return column
+    text = column.astype("string").str.strip().str.lower()
+    known = text.isin(_TRUE | _FALSE) | text.isna()
+    if not known.all():
+        bad = column[~known].iloc[0]
+        raise ResultsError(f"{source}: column {name} holds {bad!r}: expected True or False")
+    return text.isin(_TRUE).where(text.notna()).astype("boolean")
+
+
+def load_results(path: str | Path) -> Results:
+    """The results folder at ``path`` (see :class:`Results`); raises :class:`ResultsError`.
+
+    Reads ``episodes.parquet`` when present and pyarrow is installed, else
+    ``episodes.csv``; a missing ``manifest.json`` is allowed (conditions then
+    come from the data in order of appearance).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ResultsError(f"{path}: no such results folder")
+    if not path.is_dir():
+        raise ResultsError(f"{path}: not a folder (expected a results folder with episodes.csv)")
+    manifest = _read_manifest(path)
+    episodes, source = _read_episodes(path)
+
+    missing = [c for c in ("participant", "condition") if c not in episodes.columns]
+    if missing:
+        raise ResultsError(f"{path / source}: missing column(s) {', '.join(missing)}")
+    if episodes.empty:
+        raise ResultsError(f"{path / source}: no trials (every trial failed, or the study has not run)")
+    participant = pd.to_numeric(episodes["participant"], errors="coerce")
+    if participant.isna().any() or not (participant == participant.round()).all():
+        raise ResultsError(f"{path / source}: column participant must hold whole numbers")
+    episodes = episodes.assign(participant=participant.astype(int), condition=episodes["condition"].astype(str))
+    for name in BOOL_COLUMNS:
+        if name in episodes.columns:
+            episodes[name] = _as_bool(episodes[name], name, str(path / source))
+
+    duplicated = episodes.duplicated(["participant", "condition"])
+    if duplicated.any():
+        row = episodes[duplicated].iloc[0]
+        raise ResultsError(
+            f"{path / source}: participant {row['participant']} has more than one {row['condition']!r} trial"
+        )
+
+    seen = list(dict.fromkeys(episodes["condition"]))
+    listed = [str(c) for c in manifest.get("conditions", [])]
+    conditions = tuple([c for c in listed if c in seen] + [c for c in seen if c not in listed])
+    empty = tuple(c for c in listed if c not in seen)
+    if len(conditions) < 2:
+        raise ResultsError(
+            f"{path / source}: trials of {len(conditions)} condition ({', '.join(conditions)}); comparing methods needs at least 2"
+        )
+    rank = {c: i for i, c in enumerate(conditions)}
+    episodes = (
+        episodes.assign(_rank=episodes["condition"].map(rank))
+        .sort_values(["participant", "_rank"])
+        .drop(columns="_rank")
+        .reset_index(drop=True)
+    )
+    trials = manifest.get("trials", [])
+    failed = tuple(t for t in trials if isinstance(t, dict) and t.get("error"))
+    return Results(path, manifest, episodes, conditions, source, empty, failed)

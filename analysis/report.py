@@ -1,0 +1,248 @@
+"""One page (Markdown and HTML) on a results folder, set against the paper's reported results.
+
+The page holds the study's config, the statistics of :mod:`analysis.stats`, the
+figures of :mod:`analysis.figures`, the paper's numbers beside the study's
+(:mod:`teaming.paper`, Sec. 5.1.6) and a verdict on each of the paper's seven
+teaming outcomes, saying plainly where the simulation agrees and where not.
+API: :func:`report` (used by ``python -m teaming.run --report``).
+CLI: ``python -m analysis.report RESULTS_DIR [--alpha A] [--metrics M,...]``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import pandas as pd
+
+from analysis import cli, text
+from analysis.document import Block, BulletList, Heading, Image, Paragraph, Table, to_html, to_markdown
+from analysis.figures import PANELS, make_figures
+from analysis.stats import Analysis, analyse, load_results, study_summary
+from analysis.tables import stats_blocks, write_stats
+from teaming import paper
+
+
+def verdict_table(analysis: Analysis) -> pd.DataFrame:
+    """One row per outcome of :data:`teaming.paper.OUTCOMES`: id, the paper's claim and numbers, this study, verdict."""
+    verdicts = paper.judge(study_summary(analysis))
+    return pd.DataFrame(
+        [
+            {
+                "#": outcome.id,
+                "the paper": outcome.sentence,
+                "paper's numbers": f"{outcome.paper} ({outcome.section})",
+                "this study": verdict.reason,
+                "verdict": verdict.verdict,
+            }
+            for outcome, verdict in zip(paper.OUTCOMES, verdicts)
+        ]
+    )
+
+
+def verdict_sentences(verdicts: pd.DataFrame) -> list[str]:
+    """Plain sentences: on which outcomes the simulation agrees, disagrees, or cannot be compared."""
+    def ids(kind: str) -> list[str]:
+        return [str(i) for i in verdicts.loc[verdicts["verdict"] == kind, "#"]]
+
+    agree, disagree, untestable = ids("agrees"), ids("disagrees"), ids("not testable")
+    total = len(verdicts)
+    lines = [
+        f"The simulation agrees with the paper on {len(agree)} of {total} outcomes"
+        + (f" ({', '.join(agree)})" if agree else "")
+        + "."
+    ]
+    for row in verdicts[verdicts["verdict"] == "disagrees"].itertuples():
+        lines.append(f"It disagrees on outcome {row[1]} ({row[2].rstrip('.')}): {row[4]}.")
+    if untestable:
+        lines.append(f"Not testable with this data: outcome(s) {', '.join(untestable)}.")
+    if not disagree and not untestable:
+        lines.append("It disagrees on none.")
+    return lines
+
+
+def _paper_means(reported: paper.ReportedMetric, condition: str) -> str:
+    if condition in reported.mean_sd:
+        mean, sd = reported.mean_sd[condition]
+        return f"{mean:g} ({sd:g})"
+    return "-"
+
+
+def side_by_side(analysis: Analysis) -> pd.DataFrame:
+    """Per paper metric in the study: the paper's and the study's mean (SD) per condition, test and significant pairs."""
+    rows = []
+    conditions = [c for c in paper.TEAMING_CONDITIONS]
+    summary = analysis.summary.set_index(["metric", "condition"])
+    for metric, reported in paper.TEAMING_METRICS.items():
+        if metric not in analysis.metrics:
+            continue
+        anova = analysis.anova.set_index("metric").loc[metric]
+        study_pairs = analysis.posthoc[(analysis.posthoc["metric"] == metric) & analysis.posthoc["significant"]]
+        study_pair_text = "; ".join(
+            f"{r.lower} < {r.B if r.lower == r.A else r.A}" for r in study_pairs.itertuples()
+        )
+        same = _same_conclusion(reported, anova)
+        row: dict[str, Any] = {"metric": metric, "source": "paper"}
+        for c in conditions:
+            row[c] = _paper_means(reported, c)
+        row.update(
+            test=reported.anova.text() + ("" if reported.significant else ", n.s."),
+            pairs="; ".join(f"{p.lower} < {p.higher}" for p in reported.significant_pairs),
+            **{"same conclusion": ""},
+        )
+        rows.append(row)
+        row = {"metric": "", "source": "this study"}
+        for c in conditions:
+            key = (metric, c)
+            row[c] = text.mean_sd(summary.loc[key, "mean"], summary.loc[key, "sd"]) if key in summary.index else "-"
+        row.update(test=anova["test"], pairs=study_pair_text, **{"same conclusion": same})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _same_conclusion(reported: paper.ReportedMetric, anova: pd.Series) -> str:
+    """"yes" when the main effect is significant in both or in neither, else "no"."""
+    if anova["status"] in ("constant", "constant within participants"):
+        study_significant = False
+    elif anova["status"] in ("ok", "no residual variance"):
+        study_significant = bool(anova["significant"])
+    else:
+        return "not testable"
+    return "yes" if study_significant == reported.significant else "no"
+
+
+def collided_side_by_side(analysis: Analysis) -> pd.DataFrame | None:
+    """Trials with a collision per condition: the paper's and the study's (None without ``collided``)."""
+    if analysis.collisions is None:
+        return None
+    counts = analysis.collisions.counts.set_index("condition")
+    rows = []
+    for c in dict.fromkeys([*paper.TEAMING_CONDITIONS, *analysis.conditions]):
+        paper_count = paper.COLLIDED_TRIALS.get(c)
+        rows.append(
+            {
+                "condition": c,
+                "paper": f"{paper_count}/{paper.TRIALS_PER_CONDITION}" if paper_count is not None else "-",
+                "this study": f"{counts.loc[c, 'collision']}/{counts.loc[c, 'trials']}" if c in counts.index else "-",
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def config_table(manifest: dict[str, Any]) -> pd.DataFrame:
+    """The manifest's resolved config, flattened to rows of section, key, value."""
+    rows = []
+
+    def walk(prefix: list[str], value: Any) -> None:
+        if isinstance(value, dict) and value:
+            for key, inner in value.items():
+                walk([*prefix, str(key)], inner)
+        else:
+            shown = value if isinstance(value, str) else json.dumps(value)
+            rows.append({"section": prefix[0] if prefix else "", "key": ".".join(prefix[1:]), "value": shown})
+
+    for section, body in (manifest.get("config") or {}).items():
+        walk([str(section)], body)
+    return pd.DataFrame(rows, columns=["section", "key", "value"])
+
+
+def _header(analysis: Analysis) -> list[str]:
+    m = analysis.results.manifest
+    trials = m.get("trials") or []
+    failed = len(analysis.results.failed_trials)
+    study = (m.get("config") or {}).get("study") or {}
+    participants = m.get("participants", study.get("participants", "?"))
+    started = m.get("created_at", m.get("started", "?"))
+    finished = m.get("finished_at", m.get("finished")) or "not finished"
+    status = f" (status: {m['status']})" if m.get("status") else ""
+    return [
+        f"Results folder: {analysis.results.path} (read from {analysis.results.source}).",
+        f"Study {analysis.results.name!r}, teaming {m.get('version', '?')}, seed {m.get('seed', '?')}, "
+        f"{participants} simulated participants x {len(analysis.conditions)} conditions "
+        f"({', '.join(analysis.conditions)}).",
+        f"Started {started}, finished {finished}{status}; {len(analysis.results.episodes)} trials with results"
+        + (f", {failed} of {len(trials)} failed" if trials else "")
+        + ".",
+    ]
+
+
+def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -> list[Block]:
+    """The report page as document blocks; ``figures`` are linked relative to ``page_dir``."""
+    blocks: list[Block] = [Heading(f"Study report: {analysis.results.name}", 1), BulletList(tuple(_header(analysis)))]
+
+    blocks.append(Heading("How this study compares with the paper", 2))
+    teaming = set(paper.TEAMING_CONDITIONS) <= set(analysis.conditions)
+    if not teaming:
+        blocks.append(
+            Paragraph(
+                f"This study's conditions ({', '.join(analysis.conditions)}) are not the paper's teaming methods "
+                f"({', '.join(paper.TEAMING_CONDITIONS)}): outcomes that need a missing method are not testable."
+            )
+        )
+    verdicts = verdict_table(analysis)
+    blocks += [
+        Paragraph(" ".join(verdict_sentences(verdicts))),
+        Table(
+            verdicts,
+            "The paper's seven teaming outcomes (Javdani et al. 2018) judged on this study: a significance claim "
+            "needs the same direction, a significant rm-ANOVA and a significant Holm pair; a null claim needs p >= alpha.",
+        ),
+    ]
+    numbers = side_by_side(analysis)
+    if len(numbers):
+        blocks += [
+            Heading("The paper's numbers beside this study's", 3),
+            Table(numbers, "Mean (SD) per condition; '-' where the paper gives no number (figure only). Paper N = 26 (fluency: 21)."),
+        ]
+    collided = collided_side_by_side(analysis)
+    if collided is not None:
+        blocks.append(Table(collided, "Trials with at least one collision (the N column of the paper's subjective table)."))
+
+    blocks += [Heading("Statistics", 2), *stats_blocks(analysis)]
+
+    blocks.append(Heading("Figures", 2))
+    by_name = {p.stem: p for p in figures}
+    panels = [n for n in PANELS if n in by_name]
+    in_a_panel = {m for n in panels for m in PANELS[n]}
+    for name in panels + [n for n in by_name if n not in PANELS and n not in in_a_panel]:
+        path = by_name[name]
+        blocks.append(Image(path.relative_to(page_dir).as_posix(), f"{name}: box per condition; * p < 0.05, ** p < 0.01, *** p < 0.001 (Holm)"))
+
+    blocks.append(Heading("Configuration", 2))
+    config = config_table(analysis.results.manifest)
+    blocks.append(Table(config, "The resolved config saved in manifest.json.") if len(config) else Paragraph("The manifest holds no config."))
+    return blocks
+
+
+def report(results_dir: str | Path, alpha: float = paper.ALPHA, metrics: Sequence[str] | None = None) -> Path:
+    """Writes report.md and report.html (plus stats.* and figures/) into ``results_dir``; returns the report.md path.
+
+    Raises :class:`analysis.load.ResultsError` for a folder it cannot read.
+    """
+    analysis = analyse(load_results(results_dir), alpha, metrics)
+    write_stats(analysis)
+    figures = make_figures(analysis)
+    folder = analysis.results.path
+    blocks = report_blocks(analysis, figures, folder)
+    markdown, page = folder / "report.md", folder / "report.html"
+    markdown.write_text(to_markdown(blocks))
+    page.write_text(to_html(blocks, f"Study report: {analysis.results.name}"))
+    return markdown
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m analysis.report``: write the report of a results folder and print its verdicts."""
+    parser = cli.parser("analysis.report", "One Markdown and HTML page: config, statistics, figures, and the paper beside this study.")
+    args = parser.parse_args(argv)
+
+    def run() -> None:
+        path = report(args.results_dir, args.alpha, args.metrics)
+        print(f"wrote {path} and {path.with_suffix('.html').name}")
+
+    return cli.run(parser.prog, run)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

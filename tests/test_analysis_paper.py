@@ -1,0 +1,126 @@
+"""teaming.paper: the paper's numbers as data, and the seven outcome checks."""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from teaming import paper
+
+
+def paper_as_study() -> paper.StudySummary:
+    """A study that reports exactly the paper's numbers (means, p-values, pairs, counts)."""
+    mean, pair_p, main_p = {}, {}, {}
+    for metric, reported in paper.TEAMING_METRICS.items():
+        main_p[metric] = reported.anova.p * (0.5 if reported.anova.p_is_bound else 1.0)
+        for condition, (m, _sd) in reported.mean_sd.items():
+            mean[(metric, condition)] = m
+        for pair in reported.significant_pairs:
+            pair_p[(metric, pair.lower, pair.higher)] = pair.p * (0.5 if pair.p_is_bound else 1.0)
+    return paper.StudySummary(
+        alpha=paper.ALPHA,
+        mean=mean,
+        maximum={("collision_pct", "policy"): 0.0},
+        main_effect_p=main_p,
+        pair_p=pair_p,
+        collided_trials=dict(paper.COLLIDED_TRIALS),
+        trials=dict.fromkeys(paper.TEAMING_CONDITIONS, paper.TRIALS_PER_CONDITION),
+    )
+
+
+def verdicts(summary: paper.StudySummary) -> dict[int, str]:
+    return {v.outcome_id: v.verdict for v in paper.judge(summary)}
+
+
+def test_the_paper_agrees_with_itself() -> None:
+    assert verdicts(paper_as_study()) == dict.fromkeys(range(1, 8), "agrees")
+
+
+def test_seven_outcomes_with_sentences_and_sections() -> None:
+    assert [o.id for o in paper.OUTCOMES] == list(range(1, 8))
+    for outcome in paper.OUTCOMES:
+        assert outcome.sentence.endswith(".") and outcome.paper and "Sec. 5.1.6" in outcome.section
+
+
+def test_reported_numbers() -> None:
+    assert set(paper.TEAMING_METRICS) == set(paper.PAPER_METRICS)
+    assert dict(paper.COLLIDED_TRIALS) == {"fixed": 12, "plan": 8, "policy": 0}
+    robot = paper.TEAMING_METRICS["robot_duration_s"]
+    assert robot.mean_sd["fixed"] == (46.4, 3.5) and robot.anova.text() == "F(2, 50) = 79.653, p < 0.001"
+    assert paper.TEAMING_METRICS["collision_pct"].anova.text() == "F(2, 40) = 3.639, p = 0.035"
+    significant = {m for m, r in paper.TEAMING_METRICS.items() if r.significant}
+    assert significant == {"collision_pct", "robot_duration_s", "total_duration_s", "idle_s", "idle_pct"}
+    assert paper.TELEOPERATION["feeding"].anova["success_rate"].text() == "F(2.33, 49.00) = 4.57, p = 0.011"
+    assert paper.TELEOPERATION["grasping"].anova["execution_time_s"].df2 == 9
+
+
+def test_reported_data_is_read_only() -> None:
+    with pytest.raises(TypeError):
+        paper.TEAMING_METRICS["idle_s"].mean_sd["plan"] = (1.0, 1.0)  # type: ignore[index]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper.TEAMING_METRICS["idle_s"].unit = "min"  # type: ignore[misc]
+
+
+def _update(name: str, **kw):
+    """A change to a summary: merge ``kw["set"]`` into field ``name`` or drop ``kw["drop"]`` from it."""
+
+    def change(s: paper.StudySummary) -> paper.StudySummary:
+        value = dict(getattr(s, name))
+        value.update(kw.get("set", {}))
+        for key in kw.get("drop", ()):
+            value.pop(key)
+        return dataclasses.replace(s, **{name: value})
+
+    return change
+
+
+def _replace(**fields):
+    return lambda s: dataclasses.replace(s, **fields)
+
+
+@pytest.mark.parametrize(
+    ("outcome_id", "change", "expected"),
+    [
+        (1, _update("maximum", set={("collision_pct", "policy"): 0.2}), "disagrees"),
+        (1, _update("main_effect_p", set={"collision_pct": 0.2}), "disagrees"),
+        (1, _update("pair_p", drop=[("collision_pct", "policy", "plan")]), "disagrees"),
+        (1, _update("pair_p", set={("collision_pct", "policy", "plan"): 0.06}), "disagrees"),
+        (1, _update("mean", set={("collision_pct", "policy"): 0.5}), "disagrees"),
+        (1, _replace(constant_metrics=frozenset({"collision_pct"})), "disagrees"),
+        (1, _replace(maximum={}), "not testable"),
+        (2, _replace(collided_trials={"fixed": 3, "plan": 8, "policy": 0}), "disagrees"),
+        (2, _replace(collided_trials={"fixed": 0, "plan": 0, "policy": 0}), "disagrees"),
+        (2, _replace(collided_trials={"fixed": 5, "plan": 0, "policy": 0}), "agrees"),
+        (2, _replace(collided_trials={"fixed": 5, "policy": 0}), "not testable"),
+        (3, _update("mean", set={("robot_duration_s", "fixed"): 60.0}), "disagrees"),
+        (3, _update("mean", drop=[("robot_duration_s", "plan")]), "not testable"),
+        (4, _update("main_effect_p", set={"idle_s": 0.3}), "disagrees"),
+        (4, _update("main_effect_p", drop=["idle_s"]), "not testable"),
+        (5, _update("main_effect_p", set={"human_duration_s": 0.01}), "disagrees"),
+        (5, _replace(constant_metrics=frozenset({"human_duration_s"})), "agrees"),
+        (6, _update("main_effect_p", set={"min_distance_m": 0.049}), "disagrees"),
+        (6, _update("main_effect_p", drop=["min_distance_m"]), "not testable"),
+        (7, _update("mean", set={("total_duration_s", "fixed"): 61.0}), "disagrees"),
+        (7, _update("mean", set={("total_duration_s", "fixed"): 60.6}), "agrees"),
+    ],
+)
+def test_each_check_turns_on_its_own_evidence(outcome_id: int, change, expected: str) -> None:
+    result = verdicts(change(paper_as_study()))
+    assert result[outcome_id] == expected
+    assert {v for i, v in result.items() if i != outcome_id} == {"agrees"}
+
+
+def test_alpha_is_the_studys() -> None:
+    # At alpha 0.3 the paper's own min-distance p (0.257) would be significant.
+    assert verdicts(dataclasses.replace(paper_as_study(), alpha=0.3))[6] == "disagrees"
+
+
+def test_paper_module_imports_nothing_of_the_project() -> None:
+    tree = ast.parse(Path(paper.__file__).read_text())
+    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+    imported |= {node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    assert not {m for m in imported if m.split(".")[0] in {"teaming", "analysis"}}
+    assert imported <= {"__future__", "math", "dataclasses", "types", "typing"}

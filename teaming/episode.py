@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 import pandas as pd
@@ -137,10 +137,29 @@ def _box_or_minus_one(k: int | None) -> int:
     return -1 if k is None else int(k)
 
 
+@dataclass(frozen=True)
+class Tick:
+    """What happened in one control tick, handed to an ``on_tick`` callback (viewers, recorders)."""
+
+    index: int
+    t_s: float
+    world: World
+    hand_position: np.ndarray
+    tracked: Any
+    decision: Any
+    command: Any
+    distance_m: float
+    task: GiftWrapTask
+
+
 def run_episode(world: World, participant: Participant, tracker: Tracker, scheduler: Scheduler,
                 task: GiftWrapTask, proximity: Proximity, episode: EpisodeConfig,
-                metrics_config: MetricsConfig, scheduler_rng: np.random.Generator) -> TrialResult:
-    """Run one trial to completion or its time limit; return its log and metrics."""
+                metrics_config: MetricsConfig, scheduler_rng: np.random.Generator,
+                on_tick: Callable[[Tick], None] | None = None) -> TrialResult:
+    """Run one trial to completion or its time limit; return its log and metrics.
+
+    ``on_tick``, if given, is called at the end of every tick (after logging).
+    """
     dt = 1.0 / episode.control_hz
     substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
     max_ticks = int(math.ceil(episode.time_limit_s / dt - 1e-9))
@@ -195,6 +214,8 @@ def run_episode(world: World, participant: Participant, tracker: Tracker, schedu
         log.activity.append(decision.activity)
         log.n += 1
         previous_hand = hand
+        if on_tick is not None:
+            on_tick(Tick(i, t, world, hand, tracked, decision, command, distance.distance_m, task))
         if task.done:
             break
     frame = log.to_frame()
@@ -203,7 +224,8 @@ def run_episode(world: World, participant: Participant, tracker: Tracker, schedu
     return TrialResult(metrics=metrics, log=frame, sim_steps=steps, info=info)
 
 
-def run_trial(config: ExperimentConfig, participant: int, condition: str) -> TrialResult:
+def run_trial(config: ExperimentConfig, participant: int, condition: str,
+              on_tick: Callable[[Tick], None] | None = None, gui: bool = False) -> TrialResult:
     """Run participant ``participant`` of the study under scheduler ``condition``.
 
     Every random draw comes from seeds keyed by (study seed, participant,
@@ -213,7 +235,7 @@ def run_trial(config: ExperimentConfig, participant: int, condition: str) -> Tri
     participant_rng, tracker_rng, scheduler_rng = (
         np.random.default_rng(s) for s in trial_seed_sequence(config.study.seed, participant, condition).spawn(3)
     )
-    world = World(config.scene, config.robot)
+    world = World(config.scene, config.robot, gui=gui)
     try:
         tracker = Tracker(config.tracker, tracker_rng, control_hz=config.episode.control_hz)
         task = GiftWrapTask(world.box_top_centres, world.scene.box_size_m,
@@ -224,6 +246,6 @@ def run_trial(config: ExperimentConfig, participant: int, condition: str) -> Tri
                                    plan=config.plan, policy=config.policy)
         proximity = Proximity.from_world(world)
         return run_episode(world, person, tracker, scheduler, task, proximity, config.episode,
-                           config.metrics, scheduler_rng)
+                           config.metrics, scheduler_rng, on_tick=on_tick)
     finally:
         world.close()

@@ -24,6 +24,7 @@ from teaming.human import Participant, ParticipantView, Population
 from teaming.metrics import MetricsConfig, episode_metrics
 from teaming.schedulers.base import (
     Observation,
+    RobotCommand,
     RobotState,
     Scheduler,
     TaskState,
@@ -147,62 +148,87 @@ class Tick:
     hand_position: np.ndarray
     tracked: Any
     decision: Any
-    command: Any
+    command: RobotCommand
     distance_m: float
     task: GiftWrapTask
 
 
-def run_episode(world: World, participant: Participant, tracker: Tracker, scheduler: Scheduler,
-                task: GiftWrapTask, proximity: Proximity, episode: EpisodeConfig,
-                metrics_config: MetricsConfig, scheduler_rng: np.random.Generator,
-                on_tick: Callable[[Tick], None] | None = None) -> TrialResult:
-    """Run one trial to completion or its time limit; return its log and metrics.
+class Trial:
+    """One trial, advanced a control tick at a time by whoever chooses the robot's command.
 
-    ``on_tick``, if given, is called at the end of every tick (after logging).
+    ``begin_tick()`` runs steps 1-3 of the tick and returns the scheduler's
+    ``Observation``; ``end_tick(command)`` applies the command and runs step 5.
+    ``run_episode`` drives it with a scheduler; a learning environment drives
+    it with an agent's actions. The same code path either way.
     """
-    dt = 1.0 / episode.control_hz
-    substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
-    max_ticks = int(math.ceil(episode.time_limit_s / dt - 1e-9))
-    log = EpisodeLog(max_ticks, task.n_boxes)
-    scheduler.reset(task_view(world, task, dt), scheduler_rng)
-    right, left = world.robot.right, world.robot.left
-    hand_target = np.asarray(world.human.hand_position(), dtype=float)
-    previous_hand = hand_target.copy()
-    box_tops = world.box_top_centres
-    steps = 0
-    for i in range(max_ticks):
-        t = (i + 1) * dt
+
+    def __init__(self, world: World, participant: Participant, tracker: Tracker, task: GiftWrapTask,
+                 proximity: Proximity, episode: EpisodeConfig, metrics_config: MetricsConfig):
+        self.world, self.participant, self.tracker = world, participant, tracker
+        self.task, self.proximity = task, proximity
+        self.episode, self.metrics_config = episode, metrics_config
+        self.dt_s = 1.0 / episode.control_hz
+        self.substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
+        self.max_ticks = int(math.ceil(episode.time_limit_s / self.dt_s - 1e-9))
+        self.log = EpisodeLog(self.max_ticks, task.n_boxes)
+        self.view = task_view(world, task, self.dt_s)
+        self.sim_steps = 0
+        self.ticks = 0
+        self._hand_target = np.asarray(world.human.hand_position(), dtype=float)
+        self._previous_hand = self._hand_target.copy()
+        self._pending: tuple[Any, ...] | None = None
+
+    @property
+    def over(self) -> bool:
+        """Both parties done, or the time limit reached."""
+        return self.task.done or self.ticks >= self.max_ticks
+
+    def begin_tick(self) -> Observation:
+        """Physics, tracker and participant for the next tick; the scheduler's observation."""
+        if self._pending is not None:
+            raise RuntimeError("begin_tick() called twice without end_tick()")
+        if self.over:
+            raise RuntimeError("the trial is over")
+        world, task = self.world, self.task
+        t = (self.ticks + 1) * self.dt_s
         # 1. physics, with the body at the hand position chosen last tick
-        world.human.set_hand_position(hand_target)
+        world.human.set_hand_position(self._hand_target)
         world.step_control_period()
-        steps += substeps
+        self.sim_steps += self.substeps
         hand = np.asarray(world.human.hand_position(), dtype=float)
         # 2. what the robot sees
-        tracked = tracker.observe(t, hand)
+        tracked = self.tracker.observe(t, hand)
         # 3. the participant decides from the true world
+        right, left = world.robot.right, world.robot.left
         tool, tool_v = right.tool_position(), right.tool_velocity()
         left_tool, left_v = left.tool_position(), left.tool_velocity()
-        view = ParticipantView(
-            t_s=t, dt_s=dt, hand_position=hand,
+        stamped, tied = task.stamped.copy(), task.tied.copy()
+        decision = self.participant.decide(ParticipantView(
+            t_s=t, dt_s=self.dt_s, hand_position=hand,
             robot_tool_positions=np.stack([tool, left_tool]),
             robot_tool_velocities=np.stack([tool_v, left_v]),
-            box_top_centres=box_tops, tied=task.tied.copy(), stamped=task.stamped.copy(),
-            robot_done=task.robot_done)
-        decision = participant.decide(view)
-        hand_target = np.asarray(decision.hand_target, dtype=float)
-        # 4. the scheduler reads the tracked hand and commands the stamping arm
-        obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool),
-                          TaskState(task.stamped.copy(), task.tied.copy()))
-        command = scheduler.act(obs)
-        right.command_tool_velocity(np.asarray(command.tool_velocity_mps, dtype=float))
-        # 5. task progress, distances, log
+            box_top_centres=world.box_top_centres, tied=tied, stamped=stamped,
+            robot_done=task.robot_done))
+        self._hand_target = np.asarray(decision.hand_target, dtype=float)
+        obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool), TaskState(stamped, tied))
+        self._pending = (t, hand, tracked, decision, tool, tool_v, left_tool)
+        return obs
+
+    def end_tick(self, command: RobotCommand) -> Tick:
+        """4. apply the robot command; 5. task progress, distances, the log row."""
+        if self._pending is None:
+            raise RuntimeError("end_tick() called without begin_tick()")
+        t, hand, tracked, decision, tool, tool_v, left_tool = self._pending
+        self._pending = None
+        task, log = self.task, self.log
+        self.world.robot.right.command_tool_velocity(np.asarray(command.tool_velocity_mps, dtype=float))
         task.update(t, tool, decision.tied_now)
-        proximity.update()
-        distance = proximity.hand_to_end_effectors()
-        clearance = proximity.min_clearance()
+        self.proximity.update()
+        distance = self.proximity.hand_to_end_effectors()
+        clearance = self.proximity.min_clearance()
         row = log.n
         log.floats[row] = (t, *hand, *tracked.position, *tool, *left_tool, distance.distance_m,
-                           clearance.distance_m, np.linalg.norm(hand - previous_hand) / dt,
+                           clearance.distance_m, np.linalg.norm(hand - self._previous_hand) / self.dt_s,
                            np.linalg.norm(tool_v))
         if command.belief is not None:
             log.belief[row] = command.belief
@@ -213,24 +239,57 @@ def run_episode(world: World, participant: Participant, tracker: Tracker, schedu
         log.tracker_state.append(tracked.state)
         log.activity.append(decision.activity)
         log.n += 1
-        previous_hand = hand
+        self._previous_hand = hand
+        tick = Tick(self.ticks, t, self.world, hand, tracked, decision, command,
+                    distance.distance_m, task)
+        self.ticks += 1
+        return tick
+
+    def result(self) -> TrialResult:
+        """The log and metrics of the ticks run so far."""
+        frame = self.log.to_frame()
+        metrics = episode_metrics(frame, self.metrics_config, self.dt_s, self.task.human_done_s,
+                                  self.task.robot_done_s)
+        info = {"stamp_times_s": self.task.stamp_times_s.tolist(),
+                "tie_times_s": self.task.tie_times_s.tolist()}
+        return TrialResult(metrics=metrics, log=frame, sim_steps=self.sim_steps, info=info)
+
+
+def run_episode(trial: Trial, scheduler: Scheduler, scheduler_rng: np.random.Generator,
+                on_tick: Callable[[Tick], None] | None = None) -> TrialResult:
+    """Run ``trial`` with ``scheduler`` to completion or its time limit; its log and metrics.
+
+    ``on_tick``, if given, is called at the end of every tick (after logging).
+    """
+    scheduler.reset(trial.view, scheduler_rng)
+    while not trial.over:
+        obs = trial.begin_tick()
+        tick = trial.end_tick(scheduler.act(obs))
         if on_tick is not None:
-            on_tick(Tick(i, t, world, hand, tracked, decision, command, distance.distance_m, task))
-        if task.done:
-            break
-    frame = log.to_frame()
-    metrics = episode_metrics(frame, metrics_config, dt, task.human_done_s, task.robot_done_s)
-    info = {"stamp_times_s": task.stamp_times_s.tolist(), "tie_times_s": task.tie_times_s.tolist()}
-    return TrialResult(metrics=metrics, log=frame, sim_steps=steps, info=info)
+            on_tick(tick)
+    return trial.result()
 
 
-def run_trial(config: ExperimentConfig, participant: int, condition: str,
-              on_tick: Callable[[Tick], None] | None = None, gui: bool = False) -> TrialResult:
-    """Run participant ``participant`` of the study under scheduler ``condition``.
+@dataclass
+class TrialParts:
+    """Everything one trial is built from, before any tick (see ``build_trial``)."""
+
+    trial: Trial
+    world: World
+    params: Any
+    scheduler_rng: np.random.Generator
+
+
+def build_trial(config: ExperimentConfig, participant: int, condition: str,
+                gui: bool = False) -> TrialParts:
+    """The world, participant, tracker and task of one trial, seeded from (seed, participant, condition).
 
     Every random draw comes from seeds keyed by (study seed, participant,
     condition), so the result does not depend on which process runs it or when.
+    The caller owns ``parts.world`` and must close it.
     """
+    config.tracker.validate_against(config.episode.control_hz)
+    substeps_per_tick(config.scene.physics_hz, config.episode.control_hz)
     params = Population(config.human).sample(config.study.seed, participant)
     participant_rng, tracker_rng, scheduler_rng = (
         np.random.default_rng(s) for s in trial_seed_sequence(config.study.seed, participant, condition).spawn(3)
@@ -242,10 +301,27 @@ def run_trial(config: ExperimentConfig, participant: int, condition: str,
                             world.robot.right.home_tool_position, config.task)
         person = Participant(params, participant_rng, world.box_top_centres,
                              world.human.rest_hand_position)
-        scheduler = make_scheduler(condition, motion=config.motion, predictor=config.predictor,
-                                   plan=config.plan, policy=config.policy)
         proximity = Proximity.from_world(world)
-        return run_episode(world, person, tracker, scheduler, task, proximity, config.episode,
-                           config.metrics, scheduler_rng, on_tick=on_tick)
-    finally:
+        trial = Trial(world, person, tracker, task, proximity, config.episode, config.metrics)
+    except BaseException:
         world.close()
+        raise
+    return TrialParts(trial, world, params, scheduler_rng)
+
+
+def make_condition_scheduler(config: ExperimentConfig, condition: str) -> Scheduler:
+    """The scheduler registered as ``condition``, built with the experiment's configs."""
+    return make_scheduler(condition, motion=config.motion, predictor=config.predictor,
+                          plan=config.plan, policy=config.policy,
+                          policy_fast=getattr(config, "policy_fast", None))
+
+
+def run_trial(config: ExperimentConfig, participant: int, condition: str,
+              on_tick: Callable[[Tick], None] | None = None, gui: bool = False) -> TrialResult:
+    """Run participant ``participant`` of the study under scheduler ``condition``."""
+    scheduler = make_condition_scheduler(config, condition)
+    parts = build_trial(config, participant, condition, gui=gui)
+    try:
+        return run_episode(parts.trial, scheduler, parts.scheduler_rng, on_tick=on_tick)
+    finally:
+        parts.world.close()

@@ -1,0 +1,433 @@
+"""A timeline of one trial, drawn from its saved per-tick log.
+
+Over time: the scheduler's belief over the boxes, the hand-robot distance with
+the collision threshold (the paper's 8 cm, "Human-Robot Teaming Experiment",
+Metrics), who works on which box (robot goal; person tying, waiting, heading),
+and the person's idle stretches shaded (``teaming.metrics.idle_flags``, the rule
+the idle metric counts). Reads ``RESULTS_DIR/steps/<participant>-<condition>``
+(``.parquet`` or ``.csv.gz``) and the thresholds in ``RESULTS_DIR/manifest.json``.
+CLI: ``python -m analysis.timeline RESULTS_DIR --participant P --condition C [-o PNG]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib.util
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402  (after the backend is chosen)
+import pandas as pd  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from analysis import cli  # noqa: E402
+from analysis.load import ResultsError  # noqa: E402
+from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
+
+PROG = "python -m analysis.timeline"
+
+STEPS_SUFFIXES: tuple[str, ...] = (".parquet", ".csv.gz")
+"""Suffixes of a trial's steps file, in the order they are looked for."""
+
+REQUIRED_COLUMNS: tuple[str, ...] = (
+    "t_s", "distance_m", "hand_speed_mps", "human_activity", "human_goal_box",
+    "human_tying_box", "robot_goal_box", "n_tied", "n_stamped", "human_done", "robot_done",
+)
+"""Per-tick log columns the timeline reads (docs/interfaces.md lists them all)."""
+
+FIGURE_SIZE_IN = (10.0, 7.5)
+"""Width and height of the figure, inches."""
+DPI = 100
+"""Pixels per inch: the PNG is 1000 x 750 pixels."""
+
+BOX_COLOURS = ("#d93333", "#33a64c", "#f2f2f2", "#4066d9", "#f2bf33", "#994cb2")
+"""Box k's belief line is ``BOX_COLOURS[k % 6]``: the colour the simulated world paints box k
+(``teaming.sim.world.BOX_COLOURS``, repeated here so that plotting needs no PyBullet; a test
+keeps the two equal). Lines get a dark edge so that the white box's shows."""
+
+LANE_STYLE: dict[str, dict[str, Any]] = {
+    "robot": {"facecolor": "#4d4d4d", "label": "robot: goal box"},
+    "tying": {"facecolor": "#e6550d", "label": "person: tying"},
+    "waiting": {"facecolor": "#fdae6b", "hatch": "//", "edgecolor": "#e6550d", "label": "person: waiting for"},
+    "heading": {"facecolor": "#fdd0a2", "label": "person: heading for"},
+}
+"""Bar style of each kind of work interval."""
+
+IDLE_COLOUR = "#9ecae1"
+COLLISION_COLOUR = "#d62728"
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A stretch of time during which ``who`` works on, or heads for, box ``box``.
+
+    ``kind``: "robot" (the robot's goal box), "tying", "waiting" or "heading"
+    (the person's); ``start_s`` / ``end_s`` in trial time, seconds.
+    """
+
+    box: int
+    kind: str
+    start_s: float
+    end_s: float
+
+
+def runs(values: NDArray[Any]) -> list[tuple[Any, int, int]]:
+    """Maximal runs of equal values as ``(value, first_index, stop_index)``, NaN runs skipped.
+
+    ``values``: (n_ticks,); ``stop_index`` is one past the run's last tick.
+    """
+    values = np.asarray(values)
+    if values.size == 0:
+        return []
+    if values.dtype.kind == "f":
+        missing = np.isnan(values)
+        same = (values[1:] == values[:-1]) | (missing[1:] & missing[:-1])
+    else:
+        missing = np.zeros(values.shape, dtype=bool)
+        same = values[1:] == values[:-1]
+    starts = np.r_[0, np.flatnonzero(~same) + 1]
+    stops = np.r_[starts[1:], values.size]
+    return [(values[s], int(s), int(e)) for s, e in zip(starts, stops) if not missing[s]]
+
+
+def tick_spans(flags: NDArray[np.bool_], t_s: NDArray[np.float64], dt_s: float) -> list[tuple[float, float]]:
+    """The runs of True in ``flags`` as ``(start_s, end_s)``; tick i covers ``[t_s[i] - dt_s, t_s[i]]``.
+
+    ``flags`` and ``t_s``: (n_ticks,).
+    """
+    flags = np.asarray(flags, dtype=bool)
+    return [(float(t_s[s] - dt_s), float(t_s[e - 1])) for value, s, e in runs(flags) if value]
+
+
+def _person_kind(activity: NDArray[Any]) -> NDArray[Any]:
+    kind = np.full(activity.shape, "heading", dtype=object)
+    kind[activity == "tie"] = "tying"
+    kind[activity == "wait"] = "waiting"
+    return kind
+
+
+def work_intervals(log: pd.DataFrame, dt_s: float) -> list[Interval]:
+    """Who works on which box, as intervals: the robot from ``robot_goal_box``; the person
+    from ``human_tying_box`` (tying) and ``human_goal_box`` (waiting / heading otherwise).
+
+    ``dt_s``: the control period, s. Sorted by start time, then box.
+    """
+    t_s = log["t_s"].to_numpy(dtype=float)
+    intervals = []
+    robot = log["robot_goal_box"].to_numpy(dtype=float)
+    for box, s, e in runs(robot):
+        intervals.append(Interval(int(box), "robot", float(t_s[s] - dt_s), float(t_s[e - 1])))
+    tying = log["human_tying_box"].to_numpy(dtype=float)
+    goal = log["human_goal_box"].to_numpy(dtype=float)
+    person_box = np.where(np.isfinite(tying), tying, goal)
+    kind = np.where(np.isfinite(tying), "tying", _person_kind(log["human_activity"].to_numpy()))
+    # A run is one box with one kind of work: encode the pair as one number per tick.
+    kind_code = {"tying": 0, "waiting": 1, "heading": 2}
+    code = person_box * 3 + np.array([kind_code[k] for k in kind], dtype=float)
+    for value, s, e in runs(code):
+        box, k = divmod(int(value), 3)
+        intervals.append(Interval(box, ("tying", "waiting", "heading")[k], float(t_s[s] - dt_s), float(t_s[e - 1])))
+    return sorted(intervals, key=lambda i: (i.start_s, i.box, i.kind))
+
+
+def completion_events(log: pd.DataFrame, count_column: str, box_column: str) -> list[tuple[float, int | None]]:
+    """``(t_s, box)`` at each tick where ``count_column`` (n_tied / n_stamped) goes up.
+
+    ``box`` is that tick's ``box_column`` (the box being tied / the robot's goal),
+    or the previous tick's when that one is empty, None if both are.
+    """
+    count = log[count_column].to_numpy(dtype=float)
+    boxes = log[box_column].to_numpy(dtype=float)
+    t_s = log["t_s"].to_numpy(dtype=float)
+    events = []
+    previous = np.r_[0.0, count[:-1]]
+    for i in np.flatnonzero(count > previous):
+        for j in (i, i - 1):
+            if j >= 0 and np.isfinite(boxes[j]):
+                events.append((float(t_s[i]), int(boxes[j])))
+                break
+        else:
+            events.append((float(t_s[i]), None))
+    return events
+
+
+def belief_columns(log: pd.DataFrame) -> list[str]:
+    """``belief_0 .. belief_{n-1}`` in box order."""
+    cols = [c for c in log.columns if c.startswith("belief_") and c[len("belief_"):].isdigit()]
+    return sorted(cols, key=lambda c: int(c[len("belief_"):]))
+
+
+def n_boxes_of(log: pd.DataFrame) -> int:
+    """The number of boxes: the belief columns, else one more than the highest box seen."""
+    n = len(belief_columns(log))
+    seen = pd.concat([log[c] for c in ("robot_goal_box", "human_goal_box", "human_tying_box")]).dropna()
+    return max(n, int(seen.max()) + 1 if len(seen) else 0, 1)
+
+
+# --- reading a results folder ------------------------------------------------------------------
+
+
+def read_manifest(results_dir: Path) -> dict[str, Any]:
+    """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
+    path = Path(results_dir) / "manifest.json"
+    if not path.is_file():
+        return {}
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ResultsError(f"{path}: not readable JSON ({error})") from None
+    if not isinstance(manifest, dict):
+        raise ResultsError(f"{path}: expected a JSON object, got {type(manifest).__name__}")
+    return manifest
+
+
+def metrics_config(manifest: dict[str, Any]) -> MetricsConfig:
+    """The study's ``[metrics]`` thresholds from the manifest's resolved config (defaults if absent)."""
+    table = (manifest.get("config") or {}).get("metrics") or {}
+    known = {f.name for f in dataclasses.fields(MetricsConfig)}
+    try:
+        return MetricsConfig(**{k: v for k, v in table.items() if k in known})
+    except (TypeError, ValueError) as error:
+        raise ResultsError(f"manifest.json: [metrics]: {error}") from None
+
+
+def control_dt_s(manifest: dict[str, Any], log: pd.DataFrame) -> float:
+    """The control period, s: ``1 / [episode] control_hz`` of the manifest, else the log's tick spacing."""
+    control_hz = ((manifest.get("config") or {}).get("episode") or {}).get("control_hz")
+    if control_hz:
+        return 1.0 / float(control_hz)
+    t_s = log["t_s"].to_numpy(dtype=float)
+    if t_s.size >= 2:
+        return float(np.median(np.diff(t_s)))
+    if t_s.size == 1 and t_s[0] > 0:
+        return float(t_s[0])
+    raise ResultsError("cannot tell the control period: no [episode] control_hz in manifest.json and fewer than 2 ticks")
+
+
+def _trial_keys(steps_dir: Path) -> list[str]:
+    keys = set()
+    for path in steps_dir.iterdir() if steps_dir.is_dir() else ():
+        for suffix in STEPS_SUFFIXES:
+            if path.name.endswith(suffix) and not path.name.startswith("."):
+                keys.add(path.name[: -len(suffix)])
+    return sorted(keys)
+
+
+def steps_path(results_dir: Path, participant: int, condition: str) -> Path:
+    """The steps file of trial ``<participant>-<condition>``; ResultsError naming the trials there if absent."""
+    results_dir = Path(results_dir)
+    if not results_dir.is_dir():
+        raise ResultsError(f"{results_dir}: no such results folder")
+    steps_dir = results_dir / "steps"
+    key = f"{participant}-{condition}"
+    for suffix in STEPS_SUFFIXES:
+        path = steps_dir / f"{key}{suffix}"
+        if path.is_file():
+            return path
+    keys = _trial_keys(steps_dir)
+    shown = ", ".join(keys[:12]) + (", ..." if len(keys) > 12 else "")
+    found = f"trials there: {shown}" if keys else "it holds no steps files"
+    raise ResultsError(f"{steps_dir}: no per-tick log of participant {participant}, condition {condition!r} "
+                       f"({key}.parquet or {key}.csv.gz); {found}")
+
+
+def read_steps(path: Path) -> pd.DataFrame:
+    """A trial's per-tick log (docs/interfaces.md columns); ResultsError if unreadable or incomplete."""
+    path = Path(path)
+    if path.name.endswith(".parquet") and importlib.util.find_spec("pyarrow") is None:
+        raise ResultsError(f'{path}: reading it needs pyarrow (pip install "teaming[parquet]")')
+    try:
+        log = pd.read_parquet(path) if path.name.endswith(".parquet") else pd.read_csv(path)
+    except Exception as error:  # a damaged file: any reader error becomes one line
+        raise ResultsError(f"{path}: cannot read the per-tick log ({type(error).__name__}: {error})") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in log.columns]
+    if missing:
+        raise ResultsError(f"{path}: missing column(s) {', '.join(missing)}")
+    if log.empty:
+        raise ResultsError(f"{path}: the per-tick log has no rows")
+    for name in ("human_done", "robot_done"):
+        column = log[name]
+        if not pd.api.types.is_bool_dtype(column):
+            log[name] = column.astype("string").str.strip().str.lower().isin({"true", "1"})
+    log["human_activity"] = log["human_activity"].astype(str)
+    return log
+
+
+# --- drawing -----------------------------------------------------------------------------------
+
+
+def _shade(ax: Axes, spans: Sequence[tuple[float, float]], colour: str, alpha: float) -> None:
+    for start, end in spans:
+        ax.axvspan(start, end, color=colour, alpha=alpha, linewidth=0, zorder=0)
+
+
+def _first_time(log: pd.DataFrame, column: str) -> float | None:
+    done = log[column].to_numpy(dtype=bool)
+    return float(log["t_s"].iloc[int(np.argmax(done))]) if done.any() else None
+
+
+def draw_belief(ax: Axes, log: pd.DataFrame, n_boxes: int) -> None:
+    """Belief per box over time; a note instead when the scheduler kept none (fixed)."""
+    t_s = log["t_s"].to_numpy(dtype=float)
+    columns = belief_columns(log)
+    values = log[columns].to_numpy(dtype=float) if columns else np.empty((len(log), 0))
+    if not np.isfinite(values).any():
+        ax.text(0.5, 0.5, "no belief: this scheduler does not predict the person's goal",
+                transform=ax.transAxes, ha="center", va="center", color="#555555")
+    else:
+        edge = [patheffects.withStroke(linewidth=3.0, foreground="#404040")]
+        for k, column in enumerate(columns):
+            ax.plot(t_s, values[:, k], color=BOX_COLOURS[k % len(BOX_COLOURS)], linewidth=1.6, label=f"box {k}",
+                    path_effects=edge)
+        ax.legend(loc="upper right", ncol=min(n_boxes, 6), fontsize=8, frameon=False)
+    ax.set_ylim(-0.02, 1.05)
+    ax.set_ylabel("belief over\nthe person's goal")
+
+
+def draw_distance(ax: Axes, log: pd.DataFrame, threshold_m: float) -> None:
+    """Hand-robot distance with the collision threshold; time under it filled red."""
+    t_s = log["t_s"].to_numpy(dtype=float)
+    distance = log["distance_m"].to_numpy(dtype=float)
+    ax.plot(t_s, distance, color="#333333", linewidth=1.2, label="hand to robot end effector")
+    ax.axhline(threshold_m, color=COLLISION_COLOUR, linestyle="--", linewidth=1.0,
+               label=f"collision threshold {100 * threshold_m:.0f} cm")
+    ax.fill_between(t_s, 0, distance, where=distance < threshold_m, color=COLLISION_COLOUR, alpha=0.5,
+                    linewidth=0, step="mid")
+    finite = distance[np.isfinite(distance)]
+    top = max(float(finite.max()) if finite.size else 0.0, 2 * threshold_m) * 1.05
+    ax.set_ylim(min(0.0, float(finite.min()) if finite.size else 0.0), top)
+    ax.set_ylabel("distance (m)")
+    ax.legend(loc="upper right", fontsize=8, frameon=False)
+
+
+def draw_work(ax: Axes, log: pd.DataFrame, n_boxes: int, dt_s: float) -> None:
+    """Per box two lanes, robot above, person below; stamps (v) and finished bows (o) marked."""
+    height = 0.38
+    for interval in work_intervals(log, dt_s):
+        style = {k: v for k, v in LANE_STYLE[interval.kind].items() if k != "label"}
+        y = interval.box + (0.02 if interval.kind == "robot" else -0.02 - height)
+        ax.broken_barh([(interval.start_s, interval.end_s - interval.start_s)], (y, height), linewidth=0.5, **style)
+    for t, box in completion_events(log, "n_stamped", "robot_goal_box"):
+        if box is not None:
+            ax.plot(t, box + 0.02 + height / 2, marker="v", color="black", markersize=6, zorder=3)
+    for t, box in completion_events(log, "n_tied", "human_tying_box"):
+        if box is not None:
+            ax.plot(t, box - 0.02 - height / 2, marker="o", color="black", markersize=5, zorder=3)
+    ax.set_yticks(range(n_boxes), [f"box {k}" for k in range(n_boxes)])
+    ax.set_ylim(-0.6, n_boxes - 0.4)
+    ax.set_ylabel("who works on\nwhich box")
+    handles = [Patch(**{k: v for k, v in style.items()}) for style in LANE_STYLE.values()]
+    handles.append(Patch(facecolor=IDLE_COLOUR, alpha=0.6, label="person idle"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=5, fontsize=8, frameon=False)
+
+
+def timeline_figure(log: pd.DataFrame, config: MetricsConfig, dt_s: float, title: str = "") -> Figure:
+    """The whole timeline figure of one trial's per-tick ``log`` (three panels sharing time).
+
+    ``config`` gives the collision threshold and the idle rule; ``dt_s`` is the
+    control period, s.
+    """
+    n_boxes = n_boxes_of(log)
+    idle = idle_flags(log, config, dt_s)
+    t_s = log["t_s"].to_numpy(dtype=float)
+    idle_spans = tick_spans(idle, t_s, dt_s)
+    figure = Figure(figsize=FIGURE_SIZE_IN, layout="constrained")
+    axes = figure.subplots(3, 1, sharex=True, height_ratios=(1.0, 1.0, 0.4 + 0.3 * n_boxes))
+    draw_belief(axes[0], log, n_boxes)
+    draw_distance(axes[1], log, config.collision_threshold_m)
+    draw_work(axes[2], log, n_boxes, dt_s)
+    for ax in axes:
+        _shade(ax, idle_spans, IDLE_COLOUR, 0.6)
+        for column, label in (("human_done", "person done"), ("robot_done", "robot done")):
+            done = _first_time(log, column)
+            if done is not None:
+                ax.axvline(done, color="#555555", linestyle=":", linewidth=1.0)
+                if ax is axes[0]:
+                    ax.annotate(label, (done, 1.0), xycoords=("data", "axes fraction"), xytext=(2, 2),
+                                textcoords="offset points", fontsize=7, color="#555555", rotation=90,
+                                va="top", ha="left")
+        ax.grid(axis="x", color="#dddddd", linewidth=0.6)
+    axes[-1].set_xlabel("trial time (s)")
+    axes[-1].set_xlim(0.0, float(t_s[-1]))
+    distance = log["distance_m"].to_numpy(dtype=float)
+    under_s = float(np.sum(distance < config.collision_threshold_m) * dt_s)
+    summary = (f"min distance {np.nanmin(distance):.3f} m, {under_s:.2f} s under "
+               f"{100 * config.collision_threshold_m:.0f} cm, idle {float(idle.sum() * dt_s):.2f} s")
+    figure.suptitle(f"{title}\n{summary}" if title else summary, fontsize=10)
+    return figure
+
+
+def default_output(results_dir: Path, participant: int, condition: str) -> Path:
+    """``RESULTS_DIR/figures/timeline-<participant>-<condition>.png``."""
+    return Path(results_dir) / "figures" / f"timeline-{participant}-{condition}.png"
+
+
+def write_timeline(results_dir: Path, participant: int, condition: str, out: Path | None = None) -> Path:
+    """Draw the timeline of one trial of a results folder into a PNG; return its path.
+
+    ``out`` defaults to :func:`default_output`. Raises ResultsError for a folder,
+    trial or log it cannot read, OSError if the PNG cannot be written.
+    """
+    results_dir = Path(results_dir)
+    log = read_steps(steps_path(results_dir, participant, condition))
+    manifest = read_manifest(results_dir)
+    config = metrics_config(manifest)
+    dt_s = control_dt_s(manifest, log)
+    name = manifest.get("name") or results_dir.resolve().name
+    title = f"{name}: participant {participant}, condition {condition}"
+    out = Path(out) if out is not None else default_output(results_dir, participant, condition)
+    if out.suffix.lower() != ".png":
+        raise ResultsError(f"{out}: expected an output file ending in .png")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    timeline_figure(log, config, dt_s, title).savefig(out, dpi=DPI)
+    return out
+
+
+def _participant(value: str) -> int:
+    try:
+        number = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a participant index (an integer >= 0)") from None
+    if number < 0:
+        raise argparse.ArgumentTypeError(f"{number}: expected a participant index >= 0")
+    return number
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m analysis.timeline``."""
+    parser = cli.OneLineParser(prog=PROG, description=(
+        "Draw one trial's timeline from its saved per-tick log: belief per box, hand-robot distance "
+        "with the collision threshold, who works on which box, idle stretches shaded."))
+    parser.add_argument("results_dir", metavar="RESULTS_DIR", type=Path,
+                        help="a results folder written by python -m teaming.run")
+    parser.add_argument("--participant", "-p", type=_participant, required=True, metavar="P",
+                        help="participant index (0-based, as in episodes.csv)")
+    parser.add_argument("--condition", "-c", required=True, metavar="C", help="condition (scheduler) name")
+    parser.add_argument("-o", "--output", type=Path, default=None, metavar="PNG",
+                        help="output file (default: RESULTS_DIR/figures/timeline-<participant>-<condition>.png)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m analysis.timeline``: write the PNG, print its path; exit 0, or 2 with one error line."""
+    args = build_parser().parse_args(argv)
+
+    def run() -> None:
+        print(write_timeline(args.results_dir, args.participant, args.condition, args.output))
+
+    return cli.run(PROG, run)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,236 @@
+"""The participant's body in the world: a seated torso and right arm that follow the hand.
+
+The participant model (``teaming/human.py``) decides where the hand goes; this file puts
+the body there, kinematically (base and joints reset, no physics): the seated trunk
+leans toward targets beyond a comfortable reach, and a closed-form two-link IK places
+the elbow. Lengths are 50th-percentile adult male (FACTS.md). The body's collision
+shapes exist only for proximity (FCL): in PyBullet it collides with nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+from numpy.typing import ArrayLike, NDArray
+
+from teaming.assets import urdf_path
+
+# --- dimensions (FACTS.md, 50th-percentile men) -----------------------------------------------
+
+UPPER_ARM_LENGTH_M = 0.365          # shoulder-elbow
+FOREARM_LENGTH_M = 0.29             # elbow-wrist: elbow-fingertip 0.475 minus the hand
+HAND_LENGTH_M = 0.185               # wrist-fingertip
+HAND_BREADTH_M = 0.085
+HAND_THICKNESS_M = 0.03             # [prior]
+UPPER_ARM_RADIUS_M = 0.05           # [prior] capsule radii
+FOREARM_RADIUS_M = 0.04
+SHOULDER_BREADTH_M = 0.40           # biacromial
+TORSO_DEPTH_M = 0.22                # [prior]
+TORSO_HEIGHT_M = 0.55               # shoulder line down to near the seat (sitting shoulder height 0.595)
+SITTING_SHOULDER_HEIGHT_M = 0.595   # above the seat: the trunk's lean radius
+HEAD_RADIUS_M = 0.10                # [prior]
+HEAD_ABOVE_SHOULDERS_M = 0.22       # shoulder line to the head's centre [prior]
+HAND_POINT_FROM_WRIST_M = HAND_LENGTH_M / 2   # "the hand" = the middle of the hand (the grip)
+FOREARM_TO_HAND_POINT_M = FOREARM_LENGTH_M + HAND_POINT_FROM_WRIST_M
+ARM_REACH_M = UPPER_ARM_LENGTH_M + FOREARM_TO_HAND_POINT_M      # shoulder to hand, arm straight
+
+# --- names in urdf/human_arm.urdf (tools/make_urdf.py writes them from here) ---------------------
+
+BASE_LINK = "human_torso"           # its frame: at the right shoulder, x forward, y to the left, z up
+HEAD_LINK = "human_head"
+UPPER_ARM_LINK = "human_upper_arm"  # its frame: at the shoulder, x along the arm, z the elbow axis
+FOREARM_LINK = "human_forearm"      # its frame: at the elbow, x along the forearm
+HAND_LINK = "human_hand"            # its frame: at the hand point, x along the hand, z across the palm
+ARM_JOINTS = ("human_shoulder_pitch", "human_shoulder_yaw", "human_shoulder_roll", "human_elbow")
+SHOULDER_LINKS = ("human_shoulder_pitch_link", "human_shoulder_yaw_link")  # between the shoulder joints
+
+_UPRIGHT_YAW_RAD = math.pi          # the person faces -x (their right is +y)
+_ELBOW_DIRECTION = np.array([0.0, 0.4, -1.0]) / math.hypot(0.4, 1.0)   # down and out to their right
+
+
+@dataclass(frozen=True)
+class HumanBodyConfig:
+    """Where the participant sits and how far they lean.
+
+    ``shoulder_position_m``: the right shoulder when sitting upright, world frame: 0.25 m
+    behind the table's far edge (x = 1.37), 0.20 m right of the table's centre line (half
+    the shoulder breadth), seat 0.46 m + sitting shoulder height 0.595 m up.
+    ``comfortable_reach_m``: the trunk stays upright while the hand is within this of
+    the shoulder (functional reach is 0.665 m); beyond it the trunk leans, pivoting at
+    the seat under the shoulder, just enough to bring the hand back to this distance,
+    but no more than ``max_lean_rad`` from upright in any direction (0.7 rad: the
+    shoulder then moves up to 0.38 m over the table and drops 0.14 m). Farther targets
+    get the arm stretched toward them, the hand as far as it goes.
+    ``rest_hand_position_m``: the relaxed hand, on the table's far edge in front of the
+    right shoulder, just above the top.
+    """
+
+    shoulder_position_m: tuple[float, float, float] = (1.62, 0.20, 1.055)
+    comfortable_reach_m: float = 0.55
+    max_lean_rad: float = 0.7
+    rest_hand_position_m: tuple[float, float, float] = (1.36, 0.20, 0.735 + HAND_THICKNESS_M / 2 + 0.01)
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for field in ("shoulder_position_m", "rest_hand_position_m"):
+            value = getattr(self, field)
+            if len(value) != 3 or not all(math.isfinite(v) for v in value):
+                raise ValueError(f"{name}.{field} = {list(value)}: expected a finite point (x, y, z) in m")
+        if not (0.2 <= self.comfortable_reach_m < ARM_REACH_M):
+            raise ValueError(f"{name}.comfortable_reach_m = {self.comfortable_reach_m}: expected a "
+                             f"length in [0.2, {ARM_REACH_M:.4g}) m (the arm's full reach)")
+        if not (0.0 <= self.max_lean_rad <= 1.2):
+            raise ValueError(f"{name}.max_lean_rad = {self.max_lean_rad}: expected an angle in [0, 1.2] rad")
+        rest = np.subtract(self.rest_hand_position_m, self.shoulder_position_m)
+        if np.linalg.norm(rest) > self.comfortable_reach_m:
+            raise ValueError(f"{name}.rest_hand_position_m = {list(self.rest_hand_position_m)}: expected a "
+                             f"point within comfortable_reach_m = {self.comfortable_reach_m} m of the shoulder")
+
+
+def lean_for(config: HumanBodyConfig, hand_target: ArrayLike) -> tuple[float, NDArray[np.float64]]:
+    """``(lean angle rad, lean direction (3,) horizontal unit)`` of the trunk for ``hand_target``
+    (3,): 0 while the target is within the comfortable reach of the upright shoulder,
+    else the smallest lean (closed form) bringing the shoulder back to that distance,
+    capped at ``config.max_lean_rad``."""
+    target = np.asarray(hand_target, dtype=float)
+    upright = np.asarray(config.shoulder_position_m, dtype=float)
+    offset = target - upright
+    horizontal = math.hypot(offset[0], offset[1])
+    if np.linalg.norm(offset) <= config.comfortable_reach_m or horizontal < 1e-9:
+        return 0.0, np.array([1.0, 0.0, 0.0])
+    direction = np.array([offset[0] / horizontal, offset[1] / horizontal, 0.0])
+    # Shoulder on a circle of radius L about the seat pivot: L (sin t e + cos t z).
+    # |target - shoulder| = r  <=>  a sin t + b cos t = c.
+    trunk = SITTING_SHOULDER_HEIGHT_M
+    a, b = horizontal, offset[2] + trunk
+    radius = math.hypot(a, b)
+    c = (radius * radius + trunk * trunk - config.comfortable_reach_m ** 2) / (2 * trunk)
+    toward = math.atan2(a, b)
+    angle = toward if c >= radius else toward - math.acos(c / radius)
+    return float(min(max(angle, 0.0), config.max_lean_rad)), direction
+
+
+def reach_shortfall_m(config: HumanBodyConfig, hand_target: ArrayLike) -> float:
+    """How far (m) ``hand_target`` (3,) lies beyond the hand's reach at the most helpful
+    lean; <= 0 means the body can put the hand there."""
+    angle, direction = lean_for(config, hand_target)
+    shoulder = _shoulder_at(config, angle, direction)
+    return float(np.linalg.norm(np.asarray(hand_target, dtype=float) - shoulder) - ARM_REACH_M)
+
+
+def _shoulder_at(config: HumanBodyConfig, angle: float, direction: NDArray[np.float64]) -> NDArray[np.float64]:
+    pivot = np.asarray(config.shoulder_position_m, dtype=float) - (0.0, 0.0, SITTING_SHOULDER_HEIGHT_M)
+    return pivot + SITTING_SHOULDER_HEIGHT_M * (math.sin(angle) * direction + np.array([0.0, 0.0, math.cos(angle)]))
+
+
+class HumanBody:
+    """The participant's torso, head and right arm (``urdf/human_arm.urdf``) in ``client``.
+
+    ``set_hand_position(p)`` places the whole body so that the hand is at ``p``;
+    ``link_indices`` maps link names to indices (the torso, the base, is -1),
+    ``hand_link_indices`` lists the hand's.
+    """
+
+    def __init__(self, client: int, config: HumanBodyConfig = HumanBodyConfig()) -> None:
+        self.client, self.config = client, config
+        self.body_id = pybullet.loadURDF(str(urdf_path("human_arm.urdf")), list(config.shoulder_position_m),
+                                         useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE,
+                                         physicsClientId=client)
+        self.link_indices: dict[str, int] = {BASE_LINK: -1}
+        joints: dict[str, int] = {}
+        for index in range(pybullet.getNumJoints(self.body_id, physicsClientId=client)):
+            info = pybullet.getJointInfo(self.body_id, index, physicsClientId=client)
+            joints[info[1].decode()] = index
+            self.link_indices[info[12].decode()] = index
+        self._joints = [joints[name] for name in ARM_JOINTS]
+        self.hand_link_index = self.link_indices[HAND_LINK]
+        self.hand_link_indices = [self.hand_link_index]
+        for link in self.link_indices.values():
+            pybullet.setCollisionFilterGroupMask(self.body_id, link, 0, 0, physicsClientId=client)
+        # The joints are placed by reset every tick; between resets the motors hold them
+        # still against gravity.
+        pybullet.setJointMotorControlArray(self.body_id, self._joints, pybullet.VELOCITY_CONTROL,
+                                           targetVelocities=[0.0] * 4, forces=[1000.0] * 4,
+                                           physicsClientId=client)
+        self._upright = pybullet.getQuaternionFromEuler([0.0, 0.0, _UPRIGHT_YAW_RAD], physicsClientId=client)
+        self.rest_hand_position = np.asarray(config.rest_hand_position_m, dtype=float)
+        self.set_hand_position(self.rest_hand_position)
+
+    def set_hand_position(self, p: ArrayLike) -> NDArray[np.float64]:
+        """Place the body with the hand at ``p`` (3,) m, world frame; returns where the hand
+        is (3,): ``p`` itself unless it lies beyond the arm's reach at the largest lean,
+        then the point the stretched arm reaches toward it."""
+        target = np.asarray(p, dtype=float)
+        angle, direction = lean_for(self.config, target)
+        shoulder = _shoulder_at(self.config, angle, direction)
+        if angle > 0.0:
+            axis = [-direction[1], direction[0], 0.0]     # z x direction: tilt toward the target
+            lean = pybullet.getQuaternionFromAxisAngle(axis, angle, physicsClientId=self.client)
+            orientation = pybullet.multiplyTransforms([0, 0, 0], lean, [0, 0, 0], self._upright,
+                                                      physicsClientId=self.client)[1]
+        else:
+            orientation = self._upright
+        torso = np.array(pybullet.getMatrixFromQuaternion(orientation, physicsClientId=self.client)).reshape(3, 3)
+        pybullet.resetBasePositionAndOrientation(self.body_id, shoulder.tolist(), orientation,
+                                                 physicsClientId=self.client)
+        angles, hand = arm_joint_positions(torso, shoulder, target)
+        for joint, value in zip(self._joints, angles):
+            pybullet.resetJointState(self.body_id, joint, value, 0.0, physicsClientId=self.client)
+        return hand
+
+    def hand_position(self) -> NDArray[np.float64]:
+        """The hand point (middle of the hand) in the world, m, shape (3,)."""
+        state = pybullet.getLinkState(self.body_id, self.hand_link_index, computeForwardKinematics=1,
+                                      physicsClientId=self.client)
+        return np.array(state[4])
+
+    def shoulder_position(self) -> NDArray[np.float64]:
+        """The right shoulder (the torso frame's origin) in the world, m, shape (3,)."""
+        return np.array(pybullet.getBasePositionAndOrientation(self.body_id, physicsClientId=self.client)[0])
+
+
+def arm_joint_positions(torso_rotation: NDArray[np.float64], shoulder: NDArray[np.float64],
+                        hand_target: NDArray[np.float64]) -> tuple[list[float], NDArray[np.float64]]:
+    """``(joint positions [pitch, yaw, roll, elbow] rad, hand point (3,) m)`` of the right arm
+    with the torso at ``torso_rotation`` (3, 3) and the shoulder at ``shoulder`` (3,).
+
+    Closed-form two-link IK (wrist straight, forearm and hand one link) in the plane
+    through shoulder, hand and the natural elbow direction (down and out to the person's
+    right); a target out of reach gets the arm stretched toward it, one too near the
+    shoulder is pushed out to 0.1 m.
+    """
+    upper, lower = UPPER_ARM_LENGTH_M, FOREARM_TO_HAND_POINT_M
+    offset = hand_target - shoulder
+    distance = math.hypot(*offset)
+    along = offset / distance if distance > 1e-9 else torso_rotation[:, 0]
+    distance = min(max(distance, 0.1), ARM_REACH_M - 1e-9)
+    bend = _ELBOW_DIRECTION - float(_ELBOW_DIRECTION @ along) * along
+    if math.hypot(*bend) < 1e-6:                  # reaching straight along the elbow direction
+        bend = _cross(along, torso_rotation[:, 0])
+    bend /= math.hypot(*bend)
+    cos_shoulder = (upper * upper + distance * distance - lower * lower) / (2 * upper * distance)
+    sin_shoulder = math.sqrt(max(0.0, 1.0 - cos_shoulder * cos_shoulder))
+    elbow = shoulder + upper * (cos_shoulder * along + sin_shoulder * bend)
+    hand = shoulder + distance * along
+    arm = (elbow - shoulder) / upper
+    forearm = (hand - elbow) / lower
+    axis = _cross(bend, along)
+    axis /= math.hypot(*axis)
+    flexion = math.atan2(math.hypot(*_cross(arm, forearm)), float(arm @ forearm))
+    # Shoulder: pitch about the torso's y, yaw about the new z, roll about the arm (x);
+    # the arm axis is the frame's x after pitch and yaw, the elbow axis its z after roll.
+    local_arm, local_axis = torso_rotation.T @ arm, torso_rotation.T @ axis
+    yaw = math.asin(max(-1.0, min(1.0, float(local_arm[1]))))
+    pitch = math.atan2(-float(local_arm[2]), float(local_arm[0]))
+    z_after = np.array([math.sin(pitch), 0.0, math.cos(pitch)])
+    y_after = np.array([-math.sin(yaw) * math.cos(pitch), math.cos(yaw), math.sin(yaw) * math.sin(pitch)])
+    roll = math.atan2(-float(local_axis @ y_after), float(local_axis @ z_after))
+    return [pitch, yaw, roll, flexion], hand
+
+
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a x b for two 3-vectors (numpy.cross costs ~40 us a call; this runs every tick)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])

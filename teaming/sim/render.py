@@ -1,0 +1,277 @@
+"""Seeing the world from a fixed camera: named camera presets, headless frames, video files.
+
+Frames come from PyBullet's software renderer (``ER_TINY_RENDERER``: CPU only, no
+display, no GPU), so a DIRECT client can record a trial anywhere. The same
+presets place the GUI's camera (``resetDebugVisualizerCamera`` uses the same
+yaw / pitch / distance convention). Video files are written with imageio: MP4
+through the ffmpeg binary of the imageio-ffmpeg wheel, GIF through Pillow, PNG
+(one still) through Pillow; all three are the ``video`` extra.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet
+from numpy.typing import ArrayLike, NDArray
+
+
+@dataclass(frozen=True)
+class CameraPreset:
+    """A camera orbiting ``target_m`` (world frame) at ``distance_m``, in PyBullet's
+    yaw / pitch convention: yaw 0 looks along +y, yaw 90 along -x; pitch < 0 looks down."""
+
+    target_m: tuple[float, float, float]
+    distance_m: float
+    yaw_deg: float
+    pitch_deg: float
+    fov_deg: float = 50.0
+    """Vertical field of view."""
+    near_m: float = 0.05
+    far_m: float = 10.0
+
+    def __post_init__(self) -> None:
+        if len(self.target_m) != 3 or not all(math.isfinite(v) for v in self.target_m):
+            raise ValueError(f"CameraPreset.target_m = {self.target_m!r}: expected 3 finite coordinates in m")
+        if not (math.isfinite(self.distance_m) and self.distance_m > 0):
+            raise ValueError(f"CameraPreset.distance_m = {self.distance_m!r}: expected a length > 0 m")
+        if not (math.isfinite(self.pitch_deg) and -90.0 < self.pitch_deg < 90.0):
+            raise ValueError(f"CameraPreset.pitch_deg = {self.pitch_deg!r}: expected an angle in (-90, 90) degrees")
+        if not math.isfinite(self.yaw_deg):
+            raise ValueError(f"CameraPreset.yaw_deg = {self.yaw_deg!r}: expected a finite angle in degrees")
+        if not (math.isfinite(self.fov_deg) and 0.0 < self.fov_deg < 180.0):
+            raise ValueError(f"CameraPreset.fov_deg = {self.fov_deg!r}: expected an angle in (0, 180) degrees")
+        if not (0.0 < self.near_m < self.far_m):
+            raise ValueError(f"CameraPreset.near_m = {self.near_m!r}, far_m = {self.far_m!r}: "
+                             "expected 0 < near_m < far_m")
+
+
+# World frame (docs/interfaces.md): HERB at the origin, x toward the person, y to the
+# robot's left, z up; the table top (z 0.735 m) is centred at x 1.0 m; the boxes'
+# tops are at z 0.815 m; the person sits beyond x 1.37 m.
+CAMERA_PRESETS: dict[str, CameraPreset] = {
+    "side": CameraPreset(target_m=(0.95, 0.0, 0.85), distance_m=2.3, yaw_deg=-25.0, pitch_deg=-28.0),
+    "person": CameraPreset(target_m=(0.7, 0.0, 0.9), distance_m=1.7, yaw_deg=90.0, pitch_deg=-30.0),
+    "robot": CameraPreset(target_m=(1.1, 0.0, 0.8), distance_m=1.5, yaw_deg=-90.0, pitch_deg=-35.0),
+    "top": CameraPreset(target_m=(1.0, 0.0, 0.8), distance_m=2.0, yaw_deg=-90.0, pitch_deg=-89.0),
+}
+"""Named cameras: "side" (default, the robot's right front, sees robot, boxes and person),
+"person" (over the person's shoulder), "robot" (over HERB's shoulders), "top" (from above)."""
+
+DEFAULT_CAMERA = "side"
+
+
+class Camera:
+    """A preset at an image size: view / projection matrices, headless frames, projection of points."""
+
+    def __init__(self, preset: CameraPreset, width_px: int, height_px: int):
+        if width_px < 1 or height_px < 1:
+            raise ValueError(f"Camera size {width_px} x {height_px}: expected at least 1 x 1 pixels")
+        self.preset = preset
+        self.width_px = int(width_px)
+        self.height_px = int(height_px)
+        self.view_matrix = tuple(pybullet.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=list(preset.target_m), distance=preset.distance_m, yaw=preset.yaw_deg,
+            pitch=preset.pitch_deg, roll=0.0, upAxisIndex=2))
+        self.projection_matrix = tuple(pybullet.computeProjectionMatrixFOV(
+            fov=preset.fov_deg, aspect=self.width_px / self.height_px, nearVal=preset.near_m, farVal=preset.far_m))
+        # PyBullet's matrices are column-major (OpenGL); these are the usual row-major ones.
+        self._view = np.asarray(self.view_matrix, dtype=float).reshape(4, 4).T
+        self._projection = np.asarray(self.projection_matrix, dtype=float).reshape(4, 4).T
+
+    @property
+    def position_m(self) -> NDArray[np.float64]:
+        """The camera's eye in the world frame, (3,) m."""
+        return np.linalg.inv(self._view)[:3, 3]
+
+    @property
+    def right_axis(self) -> NDArray[np.float64]:
+        """Unit vector of the image's x axis (to the right) in the world frame, (3,)."""
+        return self._view[0, :3] / np.linalg.norm(self._view[0, :3])
+
+    def project(self, points_m: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Pixel coordinates of world points and whether each lies in front of the camera.
+
+        ``points_m``: (n, 3) or (3,). Returns ``(pixels (n, 2), in_front (n,))``, pixels
+        as (x right, y down) from the image's top-left corner, continuous: pixel
+        (i, j) covers [i, i+1) x [j, j+1).
+        """
+        points = np.atleast_2d(np.asarray(points_m, dtype=float))
+        homogeneous = np.c_[points, np.ones(len(points))]
+        clip = homogeneous @ (self._projection @ self._view).T
+        w = clip[:, 3]
+        in_front = w > 1e-9
+        safe_w = np.where(in_front, w, 1.0)
+        ndc = clip[:, :2] / safe_w[:, None]
+        pixels = np.c_[(ndc[:, 0] + 1.0) * 0.5 * self.width_px, (1.0 - ndc[:, 1]) * 0.5 * self.height_px]
+        return pixels, in_front
+
+    def pixel_radius(self, centre_m: ArrayLike, radius_m: float) -> float:
+        """On-screen radius in pixels of a sphere of ``radius_m`` at ``centre_m`` (3,)."""
+        centre = np.asarray(centre_m, dtype=float)
+        pixels, _ = self.project(np.stack([centre, centre + radius_m * self.right_axis]))
+        return float(np.linalg.norm(pixels[1] - pixels[0]))
+
+    def render(self, client: int) -> NDArray[np.uint8]:
+        """One frame of the world of PyBullet client ``client``, (height_px, width_px, 3) RGB uint8.
+
+        Uses the CPU renderer, so it needs no display (DIRECT clients included).
+        """
+        _, _, rgba, _, _ = pybullet.getCameraImage(
+            self.width_px, self.height_px, viewMatrix=self.view_matrix, projectionMatrix=self.projection_matrix,
+            renderer=pybullet.ER_TINY_RENDERER, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=client)
+        image = np.asarray(rgba, dtype=np.uint8).reshape(self.height_px, self.width_px, 4)
+        return np.ascontiguousarray(image[:, :, :3])
+
+
+
+def place_gui_camera(preset: CameraPreset, client: int) -> None:
+    """Point the GUI camera of PyBullet client ``client`` like ``preset`` (the window sets the size).
+
+    The GUI has its own field of view (90 degrees vertically in PyBullet 3.2), so the
+    camera moves closer or further to frame the same scene as the preset's frames.
+    """
+    projection = pybullet.getDebugVisualizerCamera(physicsClientId=client)[3]
+    focal = float(projection[5]) if projection and len(projection) == 16 else 0.0  # 1 / tan(fov / 2)
+    scale = focal * math.tan(math.radians(preset.fov_deg) / 2.0) if focal > 0 else 1.0
+    pybullet.resetDebugVisualizerCamera(cameraDistance=preset.distance_m * scale, cameraYaw=preset.yaw_deg,
+                                        cameraPitch=preset.pitch_deg, cameraTargetPosition=list(preset.target_m),
+                                        physicsClientId=client)
+
+
+def frames_due(t_s: float, fps: float) -> int:
+    """Frames of a video at ``fps`` that show instants before ``t_s``: ``ceil(t_s * fps)``.
+
+    Frame j shows the instant j / fps; a recorder that renders whenever this
+    count goes up renders the first tick ending after each instant, and a video
+    of ``duration_s`` holds ``frames_due(duration_s, fps)`` frames.
+    """
+    return int(math.ceil(round(t_s * fps, 6)))
+
+
+# --- video files ---------------------------------------------------------------------------------
+
+VIDEO_SUFFIXES: dict[str, str] = {".mp4": "mp4", ".gif": "gif", ".png": "png"}
+"""Output suffix -> format. ``.png`` is one still frame: the last one rendered."""
+
+VIDEO_EXTRA = 'pip install ".[video]"'
+
+
+class VideoUnavailable(RuntimeError):
+    """A package the requested video format needs is missing; ``str()`` is one line for the user."""
+
+
+def video_format(path: Path) -> str:
+    """The format ("mp4", "gif", "png") of an output path; ValueError for another suffix."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in VIDEO_SUFFIXES:
+        raise ValueError(f"{path}: unknown video suffix {suffix or '(none)'!r}: expected one of "
+                         f"{', '.join(VIDEO_SUFFIXES)}")
+    return VIDEO_SUFFIXES[suffix]
+
+
+def check_video_support(fmt: str) -> None:
+    """VideoUnavailable (naming the extra to install) unless the packages for ``fmt`` are importable."""
+    needed = {"mp4": ("imageio", "imageio_ffmpeg", "PIL"), "gif": ("PIL",), "png": ("PIL",)}[fmt]
+    missing = [name for name in needed if importlib.util.find_spec(name) is None]
+    if missing:
+        names = ", ".join({"PIL": "pillow", "imageio_ffmpeg": "imageio-ffmpeg"}.get(m, m) for m in missing)
+        hint = " (or record a .gif, which needs only Pillow)" if fmt == "mp4" and "PIL" not in missing else ""
+        raise VideoUnavailable(f"writing .{fmt} needs {names}: {VIDEO_EXTRA}{hint}")
+
+
+def even_size_required(fmt: str) -> bool:
+    """Whether ``fmt`` needs even frame sizes (H.264 in yuv420p subsamples colour by 2)."""
+    return fmt == "mp4"
+
+
+class VideoWriter:
+    """Frames to a file, written under a temporary name and renamed on :meth:`close`.
+
+    A recording that fails leaves no half-written file behind (:meth:`discard`).
+    MP4: H.264 (yuv420p) through imageio's ffmpeg, frames streamed. GIF: Pillow,
+    frames held palettised (1 byte a pixel) until close; the GIF format stores
+    delays in 1/100 s, so the frame delay is ``round(100 / fps) / 100`` s, and
+    Pillow merges identical consecutive frames. PNG: the last frame only.
+    """
+
+    def __init__(self, path: Path, fps: float, width_px: int, height_px: int):
+        self.path = Path(path)
+        self.format = video_format(self.path)
+        check_video_support(self.format)
+        if even_size_required(self.format) and (width_px % 2 or height_px % 2):
+            raise ValueError(f"{self.path}: an MP4 needs an even width and height, got {width_px} x {height_px}")
+        self.fps = float(fps)
+        self.size = (int(width_px), int(height_px))
+        self.n_frames = 0
+        self._tmp = self.path.with_name(f".{self.path.stem}.partial{self.path.suffix}")
+        self._frames: list[Any] = []
+        self._last: NDArray[np.uint8] | None = None
+        self._writer: Any = None
+        if self.format == "mp4":
+            import imageio.v2 as imageio_v2
+
+            self._writer = imageio_v2.get_writer(
+                self._tmp, format="FFMPEG", mode="I", fps=self.fps, codec="libx264", pixelformat="yuv420p",
+                macro_block_size=2, quality=8, ffmpeg_log_level="error")
+
+    def append(self, frame: NDArray[np.uint8]) -> None:
+        """Add one (height_px, width_px, 3) uint8 RGB frame."""
+        frame = np.asarray(frame)
+        if frame.shape != (self.size[1], self.size[0], 3) or frame.dtype != np.uint8:
+            raise ValueError(f"frame of shape {frame.shape} {frame.dtype}: expected "
+                             f"({self.size[1]}, {self.size[0]}, 3) uint8")
+        if self.format == "mp4":
+            self._writer.append_data(frame)
+        elif self.format == "gif":
+            from PIL import Image
+
+            self._frames.append(Image.fromarray(frame, "RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT))
+        else:
+            self._last = frame.copy()
+        self.n_frames += 1
+
+    def close(self) -> Path:
+        """Finish the file and move it to ``path``; return ``path``. ValueError if no frame came."""
+        if self.n_frames == 0:
+            self.discard()
+            raise ValueError(f"{self.path}: no frame was rendered")
+        if self.format == "mp4":
+            self._writer.close()
+            self._writer = None
+        elif self.format == "gif":
+            first, *rest = self._frames
+            first.save(self._tmp, format="GIF", save_all=True, append_images=rest,
+                       duration=round(1000.0 / self.fps), loop=0)
+            self._frames = []
+        else:
+            from PIL import Image
+
+            Image.fromarray(self._last, "RGB").save(self._tmp, format="PNG")
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """Drop the recording: close the encoder and remove the temporary file."""
+        if self._writer is not None:
+            try:
+                self._writer.close()
+            except Exception:  # the encoder may already be broken; the file goes anyway
+                pass
+            self._writer = None
+        self._frames = []
+        self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> VideoWriter:
+        return self
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        if exc_type is not None:
+            self.discard()

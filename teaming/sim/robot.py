@@ -1,0 +1,596 @@
+"""HERB's two WAM-like 7-DOF arms in PyBullet: kinematics, IK and tool velocity control.
+
+The right arm holds the stamp (the marker of the paper's gift-wrapping experiment,
+section "Human-Robot Teaming Experiment"); its control point is the stamp tip. The
+left arm holds nothing; its control point is its palm centre. The geometry below
+(FACTS.md: the WAM's standard DH table, joint limits, masses, HERB's shoulder
+positions and velocity limits) is the one source that ``tools/make_urdf.py`` writes
+``urdf/herb.urdf`` from; the tests check the URDF against an independent DH model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pybullet
+from numpy.typing import ArrayLike, NDArray
+
+from teaming.assets import urdf_path
+
+Side = Literal["right", "left"]
+SIDES: tuple[Side, Side] = ("right", "left")
+
+# --- names in urdf/herb.urdf (tools/make_urdf.py writes them from here) ------------------------
+
+BASE_LINK = "herb_base"
+ARM_LINKS = ("wam_base",) + tuple(f"wam_link{i}" for i in range(1, 8))  # each prefixed "right_"/"left_"
+HAND_LINKS = ("hand_palm", "finger_1", "finger_2", "finger_3")
+STAMP_LINK = "right_stamp"
+TOOL_LINKS = {"right": "right_stamp_tip", "left": "left_palm_centre"}
+
+
+def arm_joint_names(side: Side) -> tuple[str, ...]:
+    """The names of ``side``'s seven arm joints, J1..J7 (e.g. ``"right_j1"``)."""
+    return tuple(f"{side}_j{i}" for i in range(1, 8))
+
+
+# --- geometry (FACTS.md) -----------------------------------------------------------------------
+
+WAM_DH = np.array([  # standard DH per joint: a (m), alpha (rad), d (m); Barrett manual D1001
+    [0.0, -np.pi / 2, 0.0],
+    [0.0, np.pi / 2, 0.0],
+    [0.045, -np.pi / 2, 0.55],
+    [-0.045, np.pi / 2, 0.0],
+    [0.0, -np.pi / 2, 0.30],
+    [0.0, np.pi / 2, 0.0],
+    [0.0, 0.0, 0.06],
+])
+WAM_JOINT_LIMITS_RAD = np.array([
+    [-2.6, 2.6], [-2.0, 2.0], [-2.8, 2.8], [-0.9, 3.1], [-4.76, 1.24], [-1.6, 1.6], [-3.0, 3.0],
+])
+HERB_JOINT_SPEED_LIMITS_RAD_S = (0.75, 0.75, 2.0, 2.0, 2.5, 2.5, 2.5)
+WAM_LINK_MASSES_KG = (10.77, 3.87, 1.80, 2.40, 0.124, 0.418, 0.069)
+WAM_BASE_MASS_KG = 9.97
+
+# Shoulder = origin of DH frame 0 (J1 and J2 axes cross there), world frame.
+SHOULDER_POSITIONS_M = {"right": (0.351, -0.191, 0.913), "left": (0.351, 0.216, 0.913)}
+# DH frame 0 in the world: z0 (the J1 axis) forward (+x), x0 down, y0 left. Same for both arms.
+ARM_BASE_ROTATION = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+
+# The hand, in the tool-plate (DH frame 7) frame: z7 is the approach axis out of the palm.
+PALM_LENGTH_M = 0.087          # F/T sensor 0.012 + palm to the finger knuckles 0.075
+FINGER_LENGTH_M = 0.123        # knuckle to the marker: proximal 0.07 + part of the distal link
+MARKER_RADIUS_M = 0.02
+MARKER_LENGTH_M = 0.10
+# The marker is held in a BarrettHand power grasp: its axis is perpendicular to the
+# approach axis (along -y7 from grip to tip) and crosses it at MARKER_GRIP_DISTANCE_M
+# from the tool plate, at the finger tips (0.087 + 0.123), the short end of FACTS.md's
+# 0.21-0.35 m; with the marker pointing down, the hand is level and reaches out
+# horizontally toward the box, which gives the right arm the whole default row.
+MARKER_GRIP_DISTANCE_M = PALM_LENGTH_M + FINGER_LENGTH_M
+MARKER_CENTRE_DROP_M = 0.025   # marker centre below the hand axis (it sticks out below the grip)
+TOOL_DOWN_AXIS_IN_FLANGE = np.array([0.0, -1.0, 0.0])  # kept pointing down (world -z)
+# The control point's link frame in the tool-plate frame (turned +pi/2 about x): its x is
+# the plate's x, its y the approach axis, its z the tool axis (TOOL_DOWN_AXIS_IN_FLANGE).
+TOOL_FRAME_IN_FLANGE = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+TOOL_OFFSETS_M = {  # control point in the tool-plate frame
+    "right": np.array([0.0, -(MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2), MARKER_GRIP_DISTANCE_M]),
+    "left": np.array([0.0, 0.0, PALM_LENGTH_M]),
+}
+PALM_CENTRE_IN_FLANGE_M = np.array([0.0, 0.0, PALM_LENGTH_M])
+
+# Home: palms at about (0.585, +-0.44, 1.31) m (FACTS.md), hands level, tool axis down,
+# elbows out to the sides. Found once by ``solve_tool_ik`` (seeded with the posture
+# below); the tests check that they still put the palms there.
+HOME_JOINT_POSITIONS_RAD = {
+    "right": np.array([1.275771, -1.609037, 0.898555, 1.948763, -0.019374, 0.815567, 0.956486]),
+    "left": np.array([-1.333837, -1.424585, -1.069012, 1.942868, -3.116524, -0.916427, -1.065189]),
+}
+# What velocity control pulls the redundancy toward. The right arm's is its pose with
+# the stamp 0.22 m above the middle of the default row, elbow up and out: from there
+# J2 stays clear of 0 (upper arm along J1, the shoulder singularity HERB's sideways
+# mount puts straight ahead) over the whole row. The left arm, idle, keeps its home.
+POSTURE_JOINT_POSITIONS_RAD = {
+    "right": np.array([1.349139, -0.755561, 0.539271, 1.938915, -0.291019, 0.498296, 0.638975]),
+    "left": HOME_JOINT_POSITIONS_RAD["left"],
+}
+# Shoulder-to-wrist-centre distance over the J4 range (DH frame 0 to frame 5), m:
+# no joint positions put the wrist outside [WRIST_MIN_REACH_M, WRIST_MAX_REACH_M].
+WRIST_MIN_REACH_M = 0.272
+WRIST_MAX_REACH_M = 0.855
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Limits and gains of the arms' tool velocity control.
+
+    ``joint_speed_limits_rad_s``: per joint, J1..J7 (HERB's, FACTS.md);
+    ``joint_acceleration_limit_rad_s2``: every joint (HERB's 2 rad/s^2);
+    ``max_tool_speed_mps``: commanded tool speeds are clipped to it;
+    ``dls_damping``: damped-least-squares damping (m, rad);
+    ``orientation_gain_per_s``: how fast a tilted tool axis is turned back down;
+    ``approach_heading_rad``, ``heading_gain_per_s``: in the redundancy left by the tool
+    task, the hand's approach axis turns toward this heading in the horizontal plane
+    (0: +x, from HERB toward the person), so the wrist and forearm stay on HERB's side
+    of a box being stamped, not over its neighbours;
+    ``elbow_lift_gain``: then the elbow rises (gradient of its height, rad/s per m/rad),
+    keeping the arm high above the boxes;
+    ``posture_gain_per_s``: and the joints drift toward the control posture;
+    ``joint_limit_margin_rad``: joints stop this far inside their limits;
+    ``drift_gain_per_s``: how fast the joints are pulled back onto the integral of the
+    commanded velocities (the velocity motors drift under gravity by ~1e-3 rad/s);
+    ``motor_max_torque_n_m``: the joint motors' force bound (high: they must track).
+    """
+
+    joint_speed_limits_rad_s: tuple[float, ...] = HERB_JOINT_SPEED_LIMITS_RAD_S
+    joint_acceleration_limit_rad_s2: float = 2.0
+    max_tool_speed_mps: float = 0.5
+    dls_damping: float = 0.02
+    orientation_gain_per_s: float = 5.0
+    approach_heading_rad: float = 0.0
+    heading_gain_per_s: float = 2.0
+    elbow_lift_gain: float = 4.0
+    posture_gain_per_s: float = 0.3
+    joint_limit_margin_rad: float = 0.05
+    drift_gain_per_s: float = 5.0
+    motor_max_torque_n_m: float = 500.0
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        speeds = tuple(self.joint_speed_limits_rad_s)
+        if len(speeds) != 7 or not all(np.isfinite(s) and s > 0 for s in speeds):
+            raise ValueError(f"{name}.joint_speed_limits_rad_s = {list(speeds)}: "
+                             "expected 7 speeds > 0 rad/s (J1..J7)")
+        positive = {
+            "joint_acceleration_limit_rad_s2": "an acceleration > 0 rad/s^2",
+            "max_tool_speed_mps": "a speed > 0 m/s",
+            "orientation_gain_per_s": "a gain > 0 1/s",
+            "motor_max_torque_n_m": "a torque > 0 N m",
+        }
+        for field, expected in positive.items():
+            value = getattr(self, field)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name}.{field} = {value}: expected {expected}")
+        if not (np.isfinite(self.dls_damping) and 0 < self.dls_damping < 1):
+            raise ValueError(f"{name}.dls_damping = {self.dls_damping}: expected a damping in (0, 1)")
+        if not np.isfinite(self.approach_heading_rad):
+            raise ValueError(f"{name}.approach_heading_rad = {self.approach_heading_rad}: expected an angle in rad")
+        for field in ("heading_gain_per_s", "elbow_lift_gain", "posture_gain_per_s", "drift_gain_per_s"):
+            value = getattr(self, field)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name}.{field} = {value}: expected a gain >= 0 1/s")
+        if not (0 <= self.joint_limit_margin_rad <= 0.3):
+            raise ValueError(f"{name}.joint_limit_margin_rad = {self.joint_limit_margin_rad}: "
+                             "expected a margin in [0, 0.3] rad")
+
+
+class UnreachableTargetError(ValueError):
+    """An IK target the arm cannot reach with its tool axis down inside its joint limits."""
+
+
+# --- kinematics in numpy (no PyBullet state) ---------------------------------------------------
+
+
+def arm_base_transform(side: Side) -> NDArray[np.float64]:
+    """The world pose of ``side``'s DH frame 0 (the shoulder), a (4, 4) homogeneous matrix."""
+    transform = np.eye(4)
+    transform[:3, :3] = ARM_BASE_ROTATION
+    transform[:3, 3] = SHOULDER_POSITIONS_M[side]
+    return transform
+
+
+def wam_frames(side: Side, joint_positions_rad: ArrayLike) -> NDArray[np.float64]:
+    """DH frames 0..7 of ``side``'s arm in the world, shape (8, 4, 4); frame 7 is the tool plate."""
+    q = np.asarray(joint_positions_rad, dtype=float)
+    frames = np.empty((8, 4, 4))
+    frames[0] = arm_base_transform(side)
+    for i, (a, alpha, d) in enumerate(WAM_DH):
+        ct, st, ca, sa = np.cos(q[i]), np.sin(q[i]), np.cos(alpha), np.sin(alpha)
+        link = np.array([[ct, -st * ca, st * sa, a * ct],
+                         [st, ct * ca, -ct * sa, a * st],
+                         [0.0, sa, ca, d],
+                         [0.0, 0.0, 0.0, 1.0]])
+        frames[i + 1] = frames[i] @ link
+    return frames
+
+
+def tool_pose(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: ArrayLike | None = None,
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(position (3,) m, tool axis (3,) unit)`` of ``side``'s control point, world frame.
+
+    The tool axis is the one velocity control keeps pointing down: the marker's
+    direction from grip to tip on the right arm, the same hand axis on the left.
+    ``point_in_plate_m`` (3,) replaces the control point (tool-plate frame), e.g. the palm centre.
+    """
+    position, rotation = tool_frame(side, joint_positions_rad, point_in_plate_m)
+    return position, rotation[:, 2]
+
+
+def tool_frame(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: ArrayLike | None = None,
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(position (3,) m, rotation (3, 3))`` of ``side``'s control point's link frame in the
+    world: columns are the plate's x, the approach axis and the tool axis."""
+    plate = wam_frames(side, joint_positions_rad)[7]
+    point = TOOL_OFFSETS_M[side] if point_in_plate_m is None else np.asarray(point_in_plate_m, dtype=float)
+    return plate[:3, 3] + plate[:3, :3] @ point, plate[:3, :3] @ TOOL_FRAME_IN_FLANGE
+
+
+def elbow_height_gradient(side: Side, joint_positions_rad: ArrayLike) -> NDArray[np.float64]:
+    """How fast the elbow (DH frame 3's origin) rises per joint, m/rad, shape (7,) (J4..J7: 0)."""
+    q = np.asarray(joint_positions_rad, dtype=float)
+    frames = wam_frames(side, np.concatenate([q[:3], np.zeros(4)]))[:4]
+    elbow = frames[3, :3, 3]
+    gradient = np.zeros(7)
+    for i in range(3):
+        axis, origin = frames[i, :3, 2], frames[i, :3, 3]
+        offset = elbow - origin
+        gradient[i] = axis[0] * offset[1] - axis[1] * offset[0]   # z of axis x offset
+    return gradient
+
+
+def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotConfig) -> NDArray[np.float64]:
+    """The joint velocity (7,) rad/s the arm's redundancy is spent on, after the tool and the
+    hand's heading: lift the elbow, drift toward the control posture."""
+    q = np.asarray(joint_positions_rad, dtype=float)
+    return (config.elbow_lift_gain * elbow_height_gradient(side, q)
+            + config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q))
+
+
+def tool_jacobian(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: ArrayLike | None = None,
+                  ) -> NDArray[np.float64]:
+    """Geometric Jacobian of ``side``'s control point (or ``point_in_plate_m``), shape (6, 7):
+    linear rows (m/rad), then angular rows, world frame."""
+    frames = wam_frames(side, joint_positions_rad)
+    local = TOOL_OFFSETS_M[side] if point_in_plate_m is None else np.asarray(point_in_plate_m, dtype=float)
+    point = frames[7, :3, 3] + frames[7, :3, :3] @ local
+    axes, origins = frames[:7, :3, 2], frames[:7, :3, 3]
+    return np.vstack([np.cross(axes, point - origins).T, axes.T])
+
+
+def stamp_reach_shortfall_m(tool_target: ArrayLike) -> float:
+    """How far (m) a down-pointing stamp tip at ``tool_target`` (3,) lies outside any pose
+    of the right arm; > 0 means no joint positions can reach it (a necessary condition:
+    joint limits can still forbid a target with a shortfall <= 0).
+
+    With the marker down the hand is level, so the wrist centre sits at the grip's height
+    on a horizontal circle of radius ``MARKER_GRIP_DISTANCE_M + d7`` around the grip (the
+    hand may point any way); some point of that circle must lie between
+    ``WRIST_MIN_REACH_M`` and ``WRIST_MAX_REACH_M`` from the shoulder.
+    """
+    target = np.asarray(tool_target, dtype=float)
+    grip = target + np.array([0.0, 0.0, MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2])
+    offset = grip - np.asarray(SHOULDER_POSITIONS_M["right"])
+    circle_m = MARKER_GRIP_DISTANCE_M + WAM_DH[6, 2]
+    horizontal = float(np.hypot(offset[0], offset[1]))
+    nearest = float(np.hypot(abs(horizontal - circle_m), offset[2]))
+    farthest = float(np.hypot(horizontal + circle_m, offset[2]))
+    return max(nearest - WRIST_MAX_REACH_M, WRIST_MIN_REACH_M - farthest)
+
+
+def solve_tool_ik(
+    side: Side, target_m: ArrayLike, seed_rad: ArrayLike, *, point_in_plate_m: ArrayLike | None = None,
+    margin_rad: float = 0.05, tolerance_m: float = 1e-4, tolerance_rad: float = 1e-3,
+    max_iterations: int = 300, damping: float = 0.02,
+) -> NDArray[np.float64]:
+    """Joint positions (7,) rad putting ``side``'s control point at ``target_m`` (3,) with the
+    tool axis down, ``margin_rad`` inside the joint limits, the redundancy kept near ``seed_rad``.
+
+    Damped Newton steps on the 5-row task of ``joint_velocity_command`` (position, and the
+    tool axis's tilt), joints clipped to their limits after each step. Raises
+    UnreachableTargetError if the residual stays above the tolerances.
+    """
+    target = np.asarray(target_m, dtype=float)
+    low, high = WAM_JOINT_LIMITS_RAD[:, 0] + margin_rad, WAM_JOINT_LIMITS_RAD[:, 1] - margin_rad
+    seed = np.clip(np.asarray(seed_rad, dtype=float), low, high)
+    q = seed.copy()
+    damping_sq = damping * damping * np.eye(5)
+    for _ in range(max_iterations):
+        position, axis = tool_pose(side, q, point_in_plate_m)
+        error = np.concatenate([target - position, (-axis[1], axis[0])])   # axis x (0, 0, -1), x and y
+        if np.linalg.norm(error[:3]) < tolerance_m and np.linalg.norm(error[3:]) < tolerance_rad:
+            return q
+        jacobian = tool_jacobian(side, q, point_in_plate_m)[:5]
+        pinv = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping_sq, np.eye(5))
+        null = np.eye(7) - np.linalg.pinv(jacobian) @ jacobian  # exact: leaves the task alone
+        step = pinv @ error + 0.1 * null @ (seed - q)
+        largest = np.max(np.abs(step))
+        q = np.clip(q + step * min(1.0, 0.3 / largest) if largest > 0 else q, low, high)
+    position, axis = tool_pose(side, q, point_in_plate_m)
+    raise UnreachableTargetError(
+        f"{side} arm: no joint positions put the tool at {np.round(target, 4).tolist()} pointing down "
+        f"(best: {1000 * np.linalg.norm(target - position):.1f} mm off, "
+        f"{np.degrees(np.arccos(np.clip(-axis[2], -1, 1))):.1f} deg tilted)")
+
+
+# --- velocity control, pure numpy --------------------------------------------------------------
+
+_MAX_DRIFT_RAD_S = 0.05   # bound on the drift correction: it only ever undoes the motors' creep
+
+
+def joint_velocity_bounds(
+    q_rad: NDArray[np.float64], lower_rad: NDArray[np.float64], upper_rad: NDArray[np.float64],
+    speed_rad_s: NDArray[np.float64], acceleration_rad_s2: float, dt_s: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per-joint ``(low, high)`` velocity bounds (rad/s, each (n,)) for the next period ``dt_s``:
+    within the speed limit, and slow enough to brake to a stop (at ``acceleration_rad_s2``,
+    one period late) before ``lower_rad``/``upper_rad``. Always ``low <= 0 <= high``.
+    """
+    step = acceleration_rad_s2 * dt_s
+
+    def brake(distance: NDArray[np.float64]) -> NDArray[np.float64]:
+        distance = np.maximum(distance, 0.0)
+        return np.minimum(np.sqrt(step * step / 4 + 2 * acceleration_rad_s2 * distance) - step / 2,
+                          distance / dt_s)
+
+    return -np.minimum(speed_rad_s, brake(q_rad - lower_rad)), np.minimum(speed_rad_s, brake(upper_rad - q_rad))
+
+
+def limit_acceleration(
+    task_change_rad_s: NDArray[np.float64], null_change_rad_s: NDArray[np.float64], max_change_rad_s: float,
+) -> NDArray[np.float64]:
+    """The velocity change (n,) to apply this period, no joint's above ``max_change_rad_s``.
+
+    The part that changes the tool's motion, ``task_change_rad_s`` (n,), comes first and
+    is scaled down as a whole if it does not fit (the tool's velocity then turns part way
+    toward the new command, keeping its path); the posture part, ``null_change_rad_s`` (n,),
+    gets what room is left, scaled the same way.
+    """
+    largest = float(np.max(np.abs(task_change_rad_s)))
+    if largest > max_change_rad_s:
+        return task_change_rad_s * (max_change_rad_s / largest)
+    total = task_change_rad_s + null_change_rad_s
+    if float(np.max(np.abs(total))) <= max_change_rad_s:
+        return total
+    room = np.ones_like(null_change_rad_s)
+    np.divide(max_change_rad_s - task_change_rad_s, null_change_rad_s, out=room, where=null_change_rad_s > 0)
+    np.divide(-max_change_rad_s - task_change_rad_s, null_change_rad_s, out=room, where=null_change_rad_s < 0)
+    return task_change_rad_s + null_change_rad_s * float(np.clip(np.min(room), 0.0, 1.0))
+
+
+def damped_inverse_and_null_space(
+    jacobian: NDArray[np.float64], damping: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(damped least-squares inverse (n, m), null-space projector (n, n))`` of ``jacobian``
+    (m, n), from one SVD: the inverse J^T (J J^T + damping^2 I)^-1, and the exact projector
+    onto the joint motions that leave the task unchanged (so a posture motion never
+    moves the tool)."""
+    u, sigma, vt = np.linalg.svd(jacobian, full_matrices=False)
+    inverse = (vt.T * (sigma / (sigma * sigma + damping * damping))) @ u.T
+    rows = vt[sigma > 1e-9]
+    return inverse, np.eye(jacobian.shape[1]) - rows.T @ rows
+
+
+def scale_into_bounds(
+    velocity_rad_s: NDArray[np.float64], low: NDArray[np.float64], high: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """``velocity_rad_s`` (n,) scaled by the largest common factor in [0, 1] that puts every
+    joint inside ``[low, high]`` (each (n,), with ``low <= 0 <= high``): the tool keeps its
+    direction and slows down instead of leaving its path."""
+    over, under = velocity_rad_s > high, velocity_rad_s < low
+    if not (over.any() or under.any()):
+        return velocity_rad_s
+    room = np.ones_like(velocity_rad_s)
+    np.divide(high, velocity_rad_s, out=room, where=over)
+    np.divide(low, velocity_rad_s, out=room, where=under)
+    return velocity_rad_s * float(np.clip(np.min(room), 0.0, 1.0))
+
+
+def joint_velocity_command(
+    jacobian: NDArray[np.float64], tool_rotation: NDArray[np.float64], tool_velocity_mps: NDArray[np.float64],
+    q_rad: NDArray[np.float64], previous_rad_s: NDArray[np.float64], reference_rad: NDArray[np.float64],
+    posture_rad_s: NDArray[np.float64], config: RobotConfig, dt_s: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(command, motors)``, joint velocities (7,) rad/s each, for one control period
+    ``dt_s`` that move the tool at ``tool_velocity_mps`` (3,) (clipped to
+    ``config.max_tool_speed_mps``) while turning the tool axis back toward world -z.
+
+    ``jacobian`` (6, 7) is the tool point's (linear rows, then angular, world frame);
+    ``tool_rotation`` (3, 3) its frame (columns: plate x, approach axis, tool axis).
+    Three levels, each in the null space of those before (damped least squares for the
+    first, exact projections): (1) the tool's velocity and the tilt of its axis (5 rows:
+    rotation about the vertical does not tilt it); (2) the approach axis's heading
+    toward ``config.approach_heading_rad``; (3) ``posture_rad_s`` (``posture_velocity``).
+    Where a joint would exceed its speed or its braking bound before a position limit,
+    the whole velocity is scaled down (the tool slows on its path); the change from
+    ``previous_rad_s`` (the last ``command``) is then held to the acceleration limit,
+    level 1's part of it first (``limit_acceleration``). ``motors`` adds the pull back
+    onto ``reference_rad`` (where the commands so far should have taken the joints);
+    both keep the braking bounds, which outrank the acceleration limit.
+    """
+    velocity = np.asarray(tool_velocity_mps, dtype=float)
+    speed = math.hypot(*velocity)
+    if speed > config.max_tool_speed_mps:
+        velocity = velocity * (config.max_tool_speed_mps / speed)
+    axis, approach = tool_rotation[:, 2], tool_rotation[:, 1]
+    # Turn the axis toward -z: angular velocity gain * (axis x (0, 0, -1)), its x and y.
+    gain = config.orientation_gain_per_s
+    task = np.array([velocity[0], velocity[1], velocity[2], -gain * axis[1], gain * axis[0]])
+    margin = config.joint_limit_margin_rad
+    low, high = joint_velocity_bounds(
+        q_rad, WAM_JOINT_LIMITS_RAD[:, 0] + margin, WAM_JOINT_LIMITS_RAD[:, 1] - margin,
+        np.asarray(config.joint_speed_limits_rad_s), config.joint_acceleration_limit_rad_s2, dt_s)
+    inverse, level_one_null = damped_inverse_and_null_space(jacobian[:5], config.dls_damping)
+    null = level_one_null
+    primary = inverse @ task
+    # Level 2: yaw rate about the vertical toward the wanted heading, in level 1's null space.
+    heading_error = math.remainder(config.approach_heading_rad - math.atan2(approach[1], approach[0]), math.tau)
+    yaw_row = jacobian[5] @ null
+    yaw_norm = float(yaw_row @ yaw_row)
+    secondary = np.zeros(7)
+    if yaw_norm > 1e-9:
+        yaw_rate = config.heading_gain_per_s * heading_error - float(jacobian[5] @ primary)
+        secondary = yaw_row * (yaw_rate / yaw_norm)
+        null = null - np.outer(yaw_row, yaw_row) / yaw_norm
+    wanted = scale_into_bounds(primary + secondary + null @ posture_rad_s, low, high)
+    change = wanted - previous_rad_s
+    redundant_change = level_one_null @ change
+    change = limit_acceleration(change - redundant_change, redundant_change,
+                                config.joint_acceleration_limit_rad_s2 * dt_s)
+    command = np.clip(previous_rad_s + change, low, high)
+    drift = np.clip(config.drift_gain_per_s * (reference_rad - q_rad), -_MAX_DRIFT_RAD_S, _MAX_DRIFT_RAD_S)
+    return command, np.clip(command + drift, low, high)
+
+
+# --- the arms in PyBullet ------------------------------------------------------------------------
+
+
+class Arm:
+    """One of HERB's arms in a loaded ``herb.urdf``: state, IK and tool velocity control.
+
+    Made by ``Herb``; ``body_id`` is HERB's multibody, ``tool_link_index`` the link whose
+    frame is the control point (stamp tip / palm centre) with its z axis the tool axis.
+    """
+
+    def __init__(self, client: int, body_id: int, side: Side, joint_indices: list[int],
+                 tool_link_index: int, movable_joint_indices: list[int], config: RobotConfig,
+                 control_dt_s: float) -> None:
+        self.client, self.body_id, self.side, self.config = client, body_id, side, config
+        self.joint_indices = list(joint_indices)
+        self.tool_link_index = tool_link_index
+        self.control_dt_s = control_dt_s
+        self.lower_limits_rad = WAM_JOINT_LIMITS_RAD[:, 0].copy()
+        self.upper_limits_rad = WAM_JOINT_LIMITS_RAD[:, 1].copy()
+        self.speed_limits_rad_s = np.asarray(config.joint_speed_limits_rad_s, dtype=float)
+        self.home_joint_positions = HOME_JOINT_POSITIONS_RAD[side].copy()
+        self.posture_joint_positions = POSTURE_JOINT_POSITIONS_RAD[side].copy()
+        self.home_tool_position = tool_pose(side, self.home_joint_positions)[0]
+        self._movable = list(movable_joint_indices)
+        self._columns = [self._movable.index(j) for j in self.joint_indices]
+        self._zeros = [0.0] * len(self._movable)
+        self._forces = [config.motor_max_torque_n_m] * 7
+        self._command = np.zeros(7)          # the last commanded joint velocities, rad/s
+        self._reference = self.home_joint_positions.copy()   # where they have taken the joints
+
+    def joint_positions(self) -> NDArray[np.float64]:
+        """Joint positions J1..J7, rad, shape (7,)."""
+        states = pybullet.getJointStates(self.body_id, self.joint_indices, physicsClientId=self.client)
+        return np.array([state[0] for state in states])
+
+    def joint_velocities(self) -> NDArray[np.float64]:
+        """Joint velocities J1..J7, rad/s, shape (7,)."""
+        states = pybullet.getJointStates(self.body_id, self.joint_indices, physicsClientId=self.client)
+        return np.array([state[1] for state in states])
+
+    def tool_position(self) -> NDArray[np.float64]:
+        """The control point (stamp tip / palm centre) in the world, m, shape (3,)."""
+        state = pybullet.getLinkState(self.body_id, self.tool_link_index, computeForwardKinematics=1,
+                                      physicsClientId=self.client)
+        return np.array(state[4])
+
+    def tool_velocity(self) -> NDArray[np.float64]:
+        """The control point's velocity in the world, m/s, shape (3,)."""
+        state = pybullet.getLinkState(self.body_id, self.tool_link_index, computeLinkVelocity=1,
+                                      computeForwardKinematics=1, physicsClientId=self.client)
+        return np.array(state[6])
+
+    def tool_axis(self) -> NDArray[np.float64]:
+        """The tool axis (unit, (3,)) in the world; velocity control keeps it pointing down."""
+        return self.tool_rotation()[:, 2]
+
+    def tool_rotation(self) -> NDArray[np.float64]:
+        """The control point's frame in the world, (3, 3): columns plate x, approach axis, tool axis."""
+        state = pybullet.getLinkState(self.body_id, self.tool_link_index, computeForwardKinematics=1,
+                                      physicsClientId=self.client)
+        return np.array(pybullet.getMatrixFromQuaternion(state[5], physicsClientId=self.client)).reshape(3, 3)
+
+    def forward_kinematics(self, joint_positions_rad: ArrayLike) -> NDArray[np.float64]:
+        """Where the control point would be (m, (3,)) at ``joint_positions_rad`` (7,); no state change."""
+        return tool_pose(self.side, joint_positions_rad)[0]
+
+    def solve_ik(self, position: ArrayLike, seed_rad: ArrayLike | None = None, *,
+                 tolerance_m: float = 1e-4) -> NDArray[np.float64]:
+        """Joint positions (7,) rad that put the control point at ``position`` (3,) m with the
+        tool axis down, ``config.joint_limit_margin_rad`` inside the limits; the redundancy
+        stays near ``seed_rad`` (default: the control posture). No state change. Raises
+        UnreachableTargetError if there are none from that seed."""
+        seed = self.posture_joint_positions if seed_rad is None else seed_rad
+        return solve_tool_ik(self.side, position, seed, margin_rad=self.config.joint_limit_margin_rad,
+                             tolerance_m=tolerance_m)
+
+    def command_tool_velocity(self, v_mps: ArrayLike) -> None:
+        """Set the joint motors so the control point moves at ``v_mps`` (3,) m/s, clipped to
+        ``config.max_tool_speed_mps``, tool axis held down, joint position, velocity and
+        acceleration limits respected (``joint_velocity_command`` on PyBullet's Jacobian of
+        the control point). Meant to be called every control period; a command holds
+        until the next one (or ``hold``)."""
+        states = pybullet.getJointStates(self.body_id, self._movable, physicsClientId=self.client)
+        q_all = [state[0] for state in states]
+        q = np.array([q_all[c] for c in self._columns])
+        linear, angular = pybullet.calculateJacobian(self.body_id, self.tool_link_index, [0.0, 0.0, 0.0],
+                                                     q_all, self._zeros, self._zeros,
+                                                     physicsClientId=self.client)
+        jacobian = np.vstack([np.asarray(linear)[:, self._columns], np.asarray(angular)[:, self._columns]])
+        command, motors = joint_velocity_command(
+            jacobian, self.tool_rotation(), np.asarray(v_mps, dtype=float), q, self._command, self._reference,
+            posture_velocity(self.side, q, self.config), self.config, self.control_dt_s)
+        self._command = command
+        self._reference = self._reference + command * self.control_dt_s
+        pybullet.setJointMotorControlArray(self.body_id, self.joint_indices, pybullet.VELOCITY_CONTROL,
+                                           targetVelocities=motors.tolist(), forces=self._forces,
+                                           physicsClientId=self.client)
+
+    def hold(self) -> None:
+        """Hold the joints where they are now (position motors), whatever the last command was;
+        the next ``command_tool_velocity`` starts from rest."""
+        q = self.joint_positions()
+        self._command = np.zeros(7)
+        self._reference = q
+        pybullet.setJointMotorControlArray(self.body_id, self.joint_indices, pybullet.POSITION_CONTROL,
+                                           targetPositions=q.tolist(), targetVelocities=[0.0] * 7,
+                                           forces=self._forces, physicsClientId=self.client)
+
+    def reset_joints(self, joint_positions_rad: ArrayLike) -> None:
+        """Put the joints at ``joint_positions_rad`` (7,) at rest, at once (no physics), and hold."""
+        for index, value in zip(self.joint_indices, np.asarray(joint_positions_rad, dtype=float)):
+            pybullet.resetJointState(self.body_id, index, float(value), 0.0, physicsClientId=self.client)
+        self.hold()
+
+    def reset_to_home(self) -> None:
+        """Put the arm at its home joint positions, at rest."""
+        self.reset_joints(self.home_joint_positions)
+
+
+class Herb:
+    """HERB (``urdf/herb.urdf``: torso, two arms, hands, the stamp in the right hand), loaded
+    into the PyBullet client ``client`` with a fixed base at the world origin.
+
+    ``link_indices`` maps every link name to its index (the base ``herb_base`` is -1);
+    ``end_effector_link_indices`` lists both hands' palm and fingers and the stamp. HERB
+    collides with nothing in PyBullet (the task detects a stamp touch geometrically and
+    proximity measures distances with FCL), so arms never push or get pushed.
+    """
+
+    def __init__(self, client: int, config: RobotConfig = RobotConfig(), control_dt_s: float = 0.02) -> None:
+        self.client, self.config = client, config
+        self.body_id = pybullet.loadURDF(str(urdf_path("herb.urdf")), [0.0, 0.0, 0.0], useFixedBase=True,
+                                         flags=pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_USE_IMPLICIT_CYLINDER,
+                                         physicsClientId=client)
+        self.link_indices: dict[str, int] = {BASE_LINK: -1}
+        self.joint_indices: dict[str, int] = {}
+        movable = []
+        for index in range(pybullet.getNumJoints(self.body_id, physicsClientId=client)):
+            info = pybullet.getJointInfo(self.body_id, index, physicsClientId=client)
+            self.joint_indices[info[1].decode()] = index
+            self.link_indices[info[12].decode()] = index
+            if info[2] != pybullet.JOINT_FIXED:
+                movable.append(index)
+        for link in self.link_indices.values():
+            pybullet.setCollisionFilterGroupMask(self.body_id, link, 0, 0, physicsClientId=client)
+        self.end_effector_link_indices = [
+            self.link_indices[f"{side}_{name}"] for side in SIDES for name in HAND_LINKS
+        ] + [self.link_indices[STAMP_LINK]]
+        arms = {
+            side: Arm(client, self.body_id, side, [self.joint_indices[n] for n in arm_joint_names(side)],
+                      self.link_indices[TOOL_LINKS[side]], movable, config, control_dt_s)
+            for side in SIDES
+        }
+        self.right, self.left = arms["right"], arms["left"]
+        self.reset_to_home()
+
+    def reset_to_home(self) -> None:
+        """Both arms at home, at rest."""
+        self.right.reset_to_home()
+        self.left.reset_to_home()

@@ -1,0 +1,265 @@
+"""What a Kinect-like skeleton tracker reports of the participant's hand.
+
+Paper, "Human-Robot Teaming Experiment": the robot tracked the hand with a
+Kinect at 30 Hz, and tracking errors cost the authors five participants'
+fluency data. The model here: samples at ``rate_hz``, each visible
+``latency_s`` after it was taken; per-axis Gaussian white noise; a slowly
+drifting bias (an Ornstein-Uhlenbeck process per axis); dropout bursts during
+which no sample arrives. Between samples the last visible one is held, as a
+real driver reports its latest frame. States follow the Kinect SDK's joint
+states: "tracked", "inferred" (no fresh sample, the last one held) and "lost"
+(nothing for ``lost_after_s``; the SDK's "not tracked").
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, fields
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+TrackerState = Literal["tracked", "inferred", "lost"]
+TRACKER_STATES: tuple[TrackerState, ...] = ("tracked", "inferred", "lost")
+
+_SAMPLE_EPS = 1e-6
+"""Tolerance (in samples) on comparisons of times with sample instants k / rate_hz."""
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """How the hand tracker samples and corrupts the hand position ([tracker] in a study TOML)."""
+
+    rate_hz: float = 30.0
+    """Sample rate; the paper's Kinect ran at 30 Hz."""
+    latency_s: float = 0.066
+    """Delay from taking a sample to the robot seeing it; FACTS.md prior 33-100 ms."""
+    noise_m: float = 0.015
+    """Per-axis SD of the white noise on each sample; FACTS.md prior 1-2 cm."""
+    bias_sd_m: float = 0.02
+    """Stationary per-axis SD of the drifting bias; FACTS.md prior "a slow bias" (2 cm assumed)."""
+    bias_timescale_s: float = 5.0
+    """Correlation time of the bias drift (Ornstein-Uhlenbeck); a prior: slow next to a 1 s reach."""
+    dropout_prob: float = 0.005
+    """Probability that a dropout burst starts at a sample; a prior. With the defaults the
+    hand is in dropout about 8% of the time (see ``expected_dropout_fraction``)."""
+    dropout_min_s: float = 0.1
+    """Shortest dropout burst; FACTS.md prior: bursts of 0.1-1 s when the hand is occluded."""
+    dropout_max_s: float = 1.0
+    """Longest dropout burst (burst lengths are uniform between the two); FACTS.md prior."""
+    lost_after_s: float = 1.0
+    """Time without a new sample after which the hand counts as lost; FACTS.md (authors' lab code)."""
+
+    def __post_init__(self) -> None:
+        for field in fields(self):
+            value = getattr(self, field.name)
+            is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (is_number and math.isfinite(value)):
+                raise ValueError(f"TrackerConfig.{field.name} = {value!r}: expected a finite number")
+        _require(self.rate_hz > 0, "rate_hz", self.rate_hz, "a rate > 0 Hz")
+        _require(self.latency_s >= 0, "latency_s", self.latency_s, "a duration >= 0 s")
+        _require(self.noise_m >= 0, "noise_m", self.noise_m, "a length >= 0 m")
+        _require(self.bias_sd_m >= 0, "bias_sd_m", self.bias_sd_m, "a length >= 0 m")
+        _require(
+            self.bias_timescale_s > 0, "bias_timescale_s", self.bias_timescale_s, "a duration > 0 s"
+        )
+        _require(
+            0 <= self.dropout_prob <= 1, "dropout_prob", self.dropout_prob, "a probability in [0, 1]"
+        )
+        _require(self.dropout_min_s > 0, "dropout_min_s", self.dropout_min_s, "a duration > 0 s")
+        _require(
+            self.dropout_max_s >= self.dropout_min_s, "dropout_max_s", self.dropout_max_s,
+            f"a duration >= dropout_min_s = {self.dropout_min_s} s",
+        )
+        _require(self.lost_after_s > 0, "lost_after_s", self.lost_after_s, "a duration > 0 s")
+
+    def validate_against(self, control_hz: float) -> None:
+        """Raise ValueError unless the tracker is no faster than the control loop that reads it."""
+        if not (math.isfinite(control_hz) and control_hz > 0):
+            raise ValueError(f"control rate = {control_hz!r}: expected a rate > 0 Hz")
+        _require(
+            self.rate_hz <= control_hz * (1 + 1e-12), "rate_hz", self.rate_hz,
+            f"a rate at most the control rate {control_hz} Hz (the robot reads one sample per tick)",
+        )
+
+    def expected_samples_per_burst(self) -> float:
+        """Mean number of samples a dropout burst swallows: E[ceil(rate_hz * D)], D ~ U(min, max)."""
+        low, high = self.rate_hz * self.dropout_min_s, self.rate_hz * self.dropout_max_s
+        if high - low < 1e-12:
+            return float(math.ceil(low - _SAMPLE_EPS))
+
+        def integral_of_ceil(x: float) -> float:  # integral of ceil(u) du from 0 to x
+            whole = math.floor(x)
+            return whole * (whole + 1) / 2 + (whole + 1) * (x - whole)
+
+        return (integral_of_ceil(high) - integral_of_ceil(low)) / (high - low)
+
+    def expected_dropout_fraction(self) -> float:
+        """Long-run fraction of samples lost to dropouts (0..1).
+
+        Bursts and runs of good samples alternate: a burst swallows
+        ``expected_samples_per_burst()`` samples on average, and a run of good
+        samples before the next burst is geometric with mean (1 - p) / p.
+        """
+        if self.dropout_prob == 0:
+            return 0.0
+        burst = self.expected_samples_per_burst()
+        return burst / (burst + (1 - self.dropout_prob) / self.dropout_prob)
+
+
+def _require(ok: bool, name: str, value: float, expected: str) -> None:
+    if not ok:
+        raise ValueError(f"TrackerConfig.{name} = {value!r}: expected {expected}")
+
+
+@dataclass(frozen=True)
+class TrackedHand:
+    """What the robot sees of the hand at one control tick.
+
+    ``position``: (3,) world frame (m), the latest visible sample (held through
+    dropouts). ``state``: "tracked", "inferred" or "lost". ``age_s``: time since
+    that sample was taken (latency included). ``new_sample``: whether it became
+    visible since the previous ``observe``.
+    """
+
+    position: NDArray[np.float64]
+    state: TrackerState
+    age_s: float
+    new_sample: bool
+
+
+@dataclass(frozen=True)
+class TrackerStats:
+    """Counts since the last reset: samples taken, samples dropped, dropout bursts started."""
+
+    n_samples: int
+    n_dropped: int
+    n_bursts: int
+
+    @property
+    def dropout_fraction(self) -> float:
+        """Fraction of the samples taken that were dropped (0..1; 0 before any sample)."""
+        return self.n_dropped / self.n_samples if self.n_samples else 0.0
+
+
+class Tracker:
+    """A Kinect-like hand tracker: call ``observe`` once per control tick with the true hand.
+
+    Sample ``k`` is taken at ``k / rate_hz`` s and seen from ``k / rate_hz +
+    latency_s`` s on. The true position at a sample instant is interpolated
+    linearly between the two ``observe`` calls around it. Every sample makes
+    the same draws from ``rng`` in the same order, dropped or not, so the
+    output depends on the seed and the hand's path only, not on how often
+    ``observe`` is called. Before its first call the sensor is taken to have
+    been running with the hand still at the first position given, so the
+    first call already reports a (latency-old) "tracked" sample.
+    """
+
+    def __init__(
+        self, config: TrackerConfig, rng: np.random.Generator, control_hz: float = 50.0
+    ) -> None:
+        """ValueError if ``config.rate_hz`` exceeds ``control_hz``; TypeError if rng is no Generator."""
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"Tracker rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+        config.validate_against(control_hz)
+        self.config = config
+        self._rng = rng
+        self._bias_decay = math.exp(-1.0 / (config.rate_hz * config.bias_timescale_s))
+        self._bias_step_sd_m = config.bias_sd_m * math.sqrt(1.0 - self._bias_decay**2)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all samples and counts (the next ``observe`` starts afresh); the rng runs on."""
+        self._pending: deque[tuple[int, NDArray[np.float64]]] = deque()
+        self._held_index: int | None = None
+        self._held_position = np.zeros(3)
+        self._reported_index: int | None = None
+        self._next_index = 0
+        self._burst_end_index = 0
+        self._bias_m = np.zeros(3)
+        self._last_t_s = -math.inf
+        self._last_position = np.zeros(3)
+        self._n_samples = self._n_dropped = self._n_bursts = 0
+
+    @property
+    def stats(self) -> TrackerStats:
+        """Samples taken, dropped and bursts started since the last reset."""
+        return TrackerStats(self._n_samples, self._n_dropped, self._n_bursts)
+
+    def observe(self, t_s: float, true_position: ArrayLike) -> TrackedHand:
+        """What the tracker reports at ``t_s`` (s, non-decreasing) of a hand at ``true_position`` (3,) m."""
+        position = np.array(true_position, dtype=np.float64)  # a copy: kept for interpolation
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise ValueError(f"true_position = {true_position!r}: expected 3 finite coordinates (m)")
+        if not math.isfinite(t_s) or t_s < self._last_t_s:
+            raise ValueError(
+                f"t_s = {t_s!r}: expected a finite time >= the previous call's {self._last_t_s} s"
+            )
+        rate, latency = self.config.rate_hz, self.config.latency_s
+        if self._held_index is None:
+            self._prime(t_s, position)
+        for index in range(self._next_index, math.floor(t_s * rate + _SAMPLE_EPS) + 1):
+            self._take_sample(index, self._interpolate(index / rate, t_s, position))
+        self._next_index = max(self._next_index, math.floor(t_s * rate + _SAMPLE_EPS) + 1)
+        self._last_t_s, self._last_position = t_s, position
+        while self._pending and (self._pending[0][0] - _SAMPLE_EPS) / rate + latency <= t_s:
+            self._held_index, self._held_position = self._pending.popleft()
+        assert self._held_index is not None
+        new_sample = self._held_index != self._reported_index
+        self._reported_index = self._held_index
+        age_s = t_s - self._held_index / rate
+        due_index = math.floor((t_s - latency) * rate + _SAMPLE_EPS)
+        if age_s - latency >= self.config.lost_after_s:
+            state: TrackerState = "lost"
+        elif due_index > self._held_index:
+            state = "inferred"
+        else:
+            state = "tracked"
+        return TrackedHand(self._held_position.copy(), state, age_s, new_sample)
+
+    def _prime(self, t_s: float, position: NDArray[np.float64]) -> None:
+        """First call: the latest sample already visible at ``t_s``, of a hand still at ``position``."""
+        rate = self.config.rate_hz
+        index = math.floor((t_s - self.config.latency_s) * rate + _SAMPLE_EPS)
+        self._bias_m = self.config.bias_sd_m * self._rng.standard_normal(3)
+        self._last_position = position
+        self._burst_end_index = index
+        self._take_sample(index, position, delivered=True)
+        self._held_index, self._held_position = self._pending.popleft()
+        self._next_index = index + 1
+
+    def _interpolate(
+        self, sample_t_s: float, t_s: float, position: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """True hand at ``sample_t_s``, linear between the previous call and this one."""
+        span_s = t_s - self._last_t_s
+        if not math.isfinite(span_s) or span_s <= 0:
+            return position
+        weight = min(max((sample_t_s - self._last_t_s) / span_s, 0.0), 1.0)
+        return self._last_position + weight * (position - self._last_position)
+
+    def _take_sample(self, index: int, position: NDArray[np.float64], delivered: bool = False) -> None:
+        """Draw sample ``index`` (burst start and length, bias step, noise); queue it unless dropped.
+
+        A burst starting at sample k with length D drops the samples taken in
+        [k / rate_hz, k / rate_hz + D): ceil(rate_hz * D) of them, k included.
+        ``delivered`` forces the sample through (the priming sample).
+        """
+        uniforms = self._rng.random(2)
+        normals = self._rng.standard_normal(6)
+        config = self.config
+        self._bias_m = self._bias_decay * self._bias_m + self._bias_step_sd_m * normals[:3]
+        self._n_samples += 1
+        if not delivered:
+            if index >= self._burst_end_index and uniforms[0] < config.dropout_prob:
+                spread_s = config.dropout_max_s - config.dropout_min_s
+                duration_s = config.dropout_min_s + uniforms[1] * spread_s
+                n_dropped = max(1, math.ceil(duration_s * config.rate_hz - _SAMPLE_EPS))
+                self._burst_end_index = index + n_dropped
+                self._n_bursts += 1
+            if index < self._burst_end_index:
+                self._n_dropped += 1
+                return
+        self._pending.append((index, position + self._bias_m + config.noise_m * normals[3:]))

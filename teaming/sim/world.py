@@ -1,0 +1,287 @@
+"""The simulated lab of the gift-wrapping experiment: table, boxes, HERB and the person.
+
+Builds the scene of the paper's section "Human-Robot Teaming Experiment" in its own
+PyBullet client (DIRECT unless a GUI is asked for) from a ``SceneConfig``, and steps
+it one control period at a time. Frames and names: docs/interfaces.md.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import functools
+import math
+import os
+import sys
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import pybullet
+from numpy.typing import NDArray
+
+from teaming.assets import urdf_path
+from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
+from teaming.sim.robot import (
+    POSTURE_JOINT_POSITIONS_RAD,
+    Herb,
+    RobotConfig,
+    UnreachableTargetError,
+    solve_tool_ik,
+    stamp_reach_shortfall_m,
+)
+
+# --- the lab's furniture (FACTS.md: the authors' lab assets) -----------------------------------
+
+TABLE_CENTRE_XY_M = (1.0, 0.0)
+TABLE_SIZE_M = (0.74, 1.85)          # top along x, along y
+TABLE_HEIGHT_M = 0.735               # top surface above the floor
+TABLE_TOP_THICKNESS_M = 0.04
+TABLE_LEG_SIZE_M = 0.05
+BOX_SIZE_M = (0.16, 0.12, 0.08)      # along y, along x, height (docs/interfaces.md's order)
+BOX_TOP_Z_M = TABLE_HEIGHT_M + BOX_SIZE_M[2]
+BOX_COLOURS = ((0.85, 0.2, 0.2, 1.0), (0.2, 0.65, 0.3, 1.0), (0.95, 0.95, 0.95, 1.0),
+               (0.25, 0.4, 0.85, 1.0), (0.95, 0.75, 0.2, 1.0), (0.6, 0.3, 0.7, 1.0))
+GRAVITY_M_S2 = 9.81
+
+
+class GuiUnavailableError(RuntimeError):
+    """The PyBullet GUI cannot open here (no display); ``str(error)`` is one line to print."""
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """The scene: the row of boxes, the stamping heights and the simulation rates.
+
+    ``n_boxes`` boxes stand on the table in one row along y, centred on ``row_y_m``,
+    ``box_spacing_m`` apart (centre to centre), their centres at x = ``row_x_m``; box
+    k's y increases with k. Stamp-tip targets: ``above_box(k)`` is ``above_box_m``
+    over box k's top centre, ``stamp_down(k)`` touches it, ``transit(k)`` is
+    ``transit_height_m`` over it (the robot moves between boxes that high).
+
+    ``row_x_m`` defaults to 0.90 m, FACTS.md's "about 0.9 m in front of HERB": there
+    HERB's right arm reaches every default box (transit, above-box and stamp-down) with
+    the stamp straight down and every joint at least 0.3 rad inside its limits (checked
+    by tests/test_sim_robot.py), and the person across the table (shoulder at x = 1.62)
+    reaches the near side of each box by leaning forward at most ~0.2 m. Nearer the
+    robot (0.80) the person leans more; farther (0.95) the right arm's joint margins
+    over the leftmost box shrink.
+
+    ``physics_hz / control_hz`` must be a whole number: ``World.step_control_period``
+    runs that many physics steps (250 Hz: five per 50 Hz tick).
+    """
+
+    n_boxes: int = 4
+    box_spacing_m: float = 0.30
+    row_x_m: float = 0.90
+    row_y_m: float = 0.0
+    above_box_m: float = 0.04
+    transit_height_m: float = 0.22
+    physics_hz: float = 250.0
+    control_hz: float = 50.0
+    box_size_m: ClassVar[tuple[float, float, float]] = BOX_SIZE_M
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        if isinstance(self.n_boxes, bool) or not isinstance(self.n_boxes, int) or self.n_boxes < 1:
+            raise ValueError(f"{name}.n_boxes = {self.n_boxes!r}: expected a whole number >= 1")
+        positive = {"box_spacing_m": "a length > 0 m", "transit_height_m": "a height > 0 m",
+                    "physics_hz": "a rate > 0 Hz", "control_hz": "a rate > 0 Hz"}
+        for field in (*positive, "row_x_m", "row_y_m", "above_box_m"):
+            value = getattr(self, field)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name}.{field} = {value!r}: expected a finite number")
+        for field, expected in positive.items():
+            if getattr(self, field) <= 0:
+                raise ValueError(f"{name}.{field} = {getattr(self, field)!r}: expected {expected}")
+        if self.above_box_m < 0:
+            raise ValueError(f"{name}.above_box_m = {self.above_box_m!r}: expected a height >= 0 m")
+        if self.transit_height_m <= self.above_box_m:
+            raise ValueError(f"{name}.transit_height_m = {self.transit_height_m!r}: expected a height above "
+                             f"above_box_m = {self.above_box_m} m (the robot descends from transit to above-box)")
+        ratio = self.physics_hz / self.control_hz
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"{name}.physics_hz = {self.physics_hz!r}: expected a whole multiple of "
+                             f"control_hz = {self.control_hz!r} (physics steps per control period)")
+        if self.n_boxes > 1 and self.box_spacing_m < BOX_SIZE_M[0]:
+            raise ValueError(f"{name}.box_spacing_m = {self.box_spacing_m!r}: expected at least the box "
+                             f"width {BOX_SIZE_M[0]} m, else neighbouring boxes overlap")
+        row_width_m = (self.n_boxes - 1) * self.box_spacing_m + BOX_SIZE_M[0]
+        if row_width_m > TABLE_SIZE_M[1]:
+            raise ValueError(f"{name}.box_spacing_m = {self.box_spacing_m!r}: {self.n_boxes} boxes this far "
+                             f"apart span {row_width_m:.3g} m, more than the table's {TABLE_SIZE_M[1]} m")
+        for field, value, half_box, centre, half_table in (
+            ("row_x_m", self.row_x_m, BOX_SIZE_M[1] / 2, TABLE_CENTRE_XY_M[0], TABLE_SIZE_M[0] / 2),
+            ("row_y_m", self.row_y_m, (self.n_boxes - 1) * self.box_spacing_m / 2 + BOX_SIZE_M[0] / 2,
+             TABLE_CENTRE_XY_M[1], TABLE_SIZE_M[1] / 2),
+        ):
+            if abs(value - centre) + half_box > half_table + 1e-9:
+                raise ValueError(
+                    f"{name}.{field} = {value!r}: the row of {self.n_boxes} boxes {self.box_spacing_m} m apart "
+                    f"must stand on the table ({centre - half_table:.3g} to {centre + half_table:.3g} m), "
+                    f"but reaches {abs(value - centre) + half_box - half_table:.3g} m past its edge")
+        for k in range(self.n_boxes):
+            for target in (self.transit(k), self.above_box(k), self.stamp_down(k)):
+                shortfall = stamp_reach_shortfall_m(target)
+                if shortfall > 0:
+                    raise ValueError(
+                        f"{name}.row_x_m = {self.row_x_m!r}: box {k} at (x, y) = ({target[0]:.3g}, "
+                        f"{target[1]:.3g}) m (row_y_m = {self.row_y_m}, box_spacing_m = {self.box_spacing_m}, "
+                        f"n_boxes = {self.n_boxes}) is {shortfall:.3g} m beyond the right arm's reach")
+
+    def box_centre_y_m(self, k: int) -> float:
+        """The y (m) of box ``k``'s centre."""
+        return self.row_y_m + (k - (self.n_boxes - 1) / 2) * self.box_spacing_m
+
+    def box_top_centres(self) -> NDArray[np.float64]:
+        """The centre of each box's top surface, world frame, m, shape (n_boxes, 3)."""
+        return np.array([[self.row_x_m, self.box_centre_y_m(k), BOX_TOP_Z_M] for k in range(self.n_boxes)])
+
+    def stamp_down(self, k: int) -> NDArray[np.float64]:
+        """Stamp-tip target touching box ``k``'s top centre, m, shape (3,)."""
+        return np.array([self.row_x_m, self.box_centre_y_m(k), BOX_TOP_Z_M])
+
+    def above_box(self, k: int) -> NDArray[np.float64]:
+        """Stamp-tip target ``above_box_m`` over box ``k``'s top centre, m, shape (3,)."""
+        return self.stamp_down(k) + (0.0, 0.0, self.above_box_m)
+
+    def transit(self, k: int) -> NDArray[np.float64]:
+        """Stamp-tip target ``transit_height_m`` over box ``k``'s top centre, m, shape (3,)."""
+        return self.stamp_down(k) + (0.0, 0.0, self.transit_height_m)
+
+
+@functools.lru_cache(maxsize=64)
+def stamp_joint_positions(scene: SceneConfig, joint_limit_margin_rad: float = 0.05) -> NDArray[np.float64]:
+    """The right arm's joint positions (rad) for each box's transit, above-box and stamp-down
+    targets, shape (n_boxes, 3, 7), each found from the previous one (a stamping action's
+    order) starting at the control posture. ValueError naming the scene setting if one is
+    unreachable. Pure numpy, cached per scene."""
+    solutions = np.empty((scene.n_boxes, 3, 7))
+    for k in range(scene.n_boxes):
+        seed = POSTURE_JOINT_POSITIONS_RAD["right"]
+        for j, target in enumerate((scene.transit(k), scene.above_box(k), scene.stamp_down(k))):
+            try:
+                seed = solve_tool_ik("right", target, seed, margin_rad=joint_limit_margin_rad)
+            except UnreachableTargetError as error:
+                raise ValueError(
+                    f"SceneConfig.row_x_m = {scene.row_x_m!r}: box {k}'s "
+                    f"{('transit', 'above-box', 'stamp-down')[j]} target {np.round(target, 3).tolist()} "
+                    f"(row_y_m = {scene.row_y_m}, box_spacing_m = {scene.box_spacing_m}, "
+                    f"n_boxes = {scene.n_boxes}) is out of the right arm's reach: {error}") from None
+            solutions[k, j] = seed
+    solutions.setflags(write=False)
+    return solutions
+
+
+def check_scene(scene: SceneConfig, robot: RobotConfig, human: HumanBodyConfig) -> None:
+    """ValueError naming the setting if the right arm cannot reach a box's stamp targets
+    (IK) or the person cannot reach a box's top centre; runs no simulation."""
+    stamp_joint_positions(scene, robot.joint_limit_margin_rad)
+    for k, top in enumerate(scene.box_top_centres()):
+        shortfall = reach_shortfall_m(human, top)
+        if shortfall > 0:
+            raise ValueError(f"SceneConfig.row_x_m = {scene.row_x_m!r}: box {k}'s top centre "
+                             f"{np.round(top, 3).tolist()} is {shortfall:.3g} m beyond the person's reach "
+                             f"(HumanBodyConfig.max_lean_rad = {human.max_lean_rad})")
+
+
+class World:
+    """The lab in its own PyBullet client: ``client`` (the id), ``table_id``, ``box_ids``,
+    ``box_top_centres`` (n_boxes, 3), ``robot`` (Herb), ``human`` (HumanBody).
+
+    The scene is checked (``check_scene``) before anything is built. Gravity is on; the
+    table and boxes are static; HERB and the person collide with nothing (see Herb,
+    HumanBody). ``gui=True`` opens PyBullet's viewer, or raises GuiUnavailableError.
+    Use as a context manager or call ``close()`` (idempotent).
+    """
+
+    def __init__(self, scene: SceneConfig, robot: RobotConfig = RobotConfig(), gui: bool = False,
+                 human: HumanBodyConfig = HumanBodyConfig()) -> None:
+        check_scene(scene, robot, human)
+        self.scene, self.gui = scene, gui
+        self.substeps = int(round(scene.physics_hz / scene.control_hz))
+        self.physics_dt_s = 1.0 / scene.physics_hz
+        self.control_dt_s = self.substeps * self.physics_dt_s
+        self.time_s = 0.0
+        self.client = _connect(gui)
+        self._connected = True
+        try:
+            self._build(robot, human)
+        except BaseException:
+            self.close()
+            raise
+
+    def _build(self, robot: RobotConfig, human: HumanBodyConfig) -> None:
+        client = self.client
+        pybullet.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=client)
+        pybullet.setTimeStep(self.physics_dt_s, physicsClientId=client)
+        pybullet.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=client)
+        if self.gui:
+            pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=client)
+            pybullet.resetDebugVisualizerCamera(2.2, 60.0, -30.0, [1.0, 0.0, 0.8], physicsClientId=client)
+        self.table_id = pybullet.loadURDF(str(urdf_path("table.urdf")), [*TABLE_CENTRE_XY_M, 0.0],
+                                          useFixedBase=True, physicsClientId=client)
+        self.box_top_centres = self.scene.box_top_centres()
+        self.box_top_centres.setflags(write=False)
+        self.box_ids = []
+        for k, top in enumerate(self.box_top_centres):
+            box = pybullet.loadURDF(str(urdf_path("gift_box.urdf")), [top[0], top[1], TABLE_HEIGHT_M],
+                                    useFixedBase=True, physicsClientId=client)
+            pybullet.changeVisualShape(box, -1, rgbaColor=BOX_COLOURS[k % len(BOX_COLOURS)],
+                                       physicsClientId=client)
+            self.box_ids.append(box)
+        self.robot = Herb(client, robot, self.control_dt_s)
+        self.human = HumanBody(client, human)
+
+    def step_control_period(self) -> None:
+        """Advance the physics by one control period (``substeps`` steps of ``physics_dt_s``)."""
+        for _ in range(self.substeps):
+            pybullet.stepSimulation(physicsClientId=self.client)
+        self.time_s += self.control_dt_s
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client; safe to call more than once."""
+        if self._connected:
+            self._connected = False
+            pybullet.disconnect(physicsClientId=self.client)
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+def _connect(gui: bool) -> int:
+    """A new PyBullet client id: DIRECT, or the GUI if a display can be opened."""
+    if not gui:
+        return pybullet.connect(pybullet.DIRECT)
+    problem = _display_problem()
+    if problem is not None:
+        raise GuiUnavailableError(f"cannot open the PyBullet GUI: {problem}; run without the GUI")
+    client = pybullet.connect(pybullet.GUI)
+    if client < 0:
+        raise GuiUnavailableError("cannot open the PyBullet GUI: pybullet.connect(GUI) failed "
+                                  "(is another GUI window open?); run without the GUI")
+    return client
+
+
+def _display_problem() -> str | None:
+    """Why a GUI window cannot open here, or None. On Linux PyBullet's GUI needs an X
+    display and exits the whole process without one, so open one first to find out."""
+    if not sys.platform.startswith("linux"):
+        return None
+    if not os.environ.get("DISPLAY"):
+        return "no X display (DISPLAY is not set)"
+    library = ctypes.util.find_library("X11")
+    if library is None:
+        return "no X11 library (libX11) found"
+    x11 = ctypes.cdll.LoadLibrary(library)
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    display = x11.XOpenDisplay(None)
+    if not display:
+        return f"cannot connect to X display {os.environ['DISPLAY']!r}"
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    x11.XCloseDisplay(display)
+    return None

@@ -1,0 +1,448 @@
+"""Watch one trial: ``python -m teaming.view [CONFIG] --participant P --condition C``.
+
+Runs the trial (the same seeds as in a study, so the same trial a results folder
+holds) in the PyBullet GUI in real time, with the scheduler's belief over the
+boxes as bars above them, the robot's goal box outlined and the collision sphere
+around the person's hand (``teaming.sim.overlay``). With ``--record trial.mp4``
+(or ``.gif``, or ``.png`` for one still) it renders the trial headless instead,
+from a fixed camera with PyBullet's software renderer (``teaming.sim.render``).
+Both hook into the trial through ``run_trial``'s ``on_tick`` callback only.
+
+Exit status: 0 done; 2 a user's mistake (config, participant, condition, output
+path, missing video extra, no display for the GUI), one line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import ctypes.util
+import difflib
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+if TYPE_CHECKING:
+    from teaming.sim.render import Camera, CameraPreset, VideoWriter
+
+PROG = "python -m teaming.view"
+
+
+class UserError(Exception):
+    """A mistake in the command line or its environment; ``str()`` is the one line to print."""
+
+
+class StopTrial(Exception):
+    """Raised from the ``on_tick`` callback to end the trial early (``--max-seconds``)."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
+    return value
+
+
+def _pixels(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of pixels") from None
+    if not 16 <= value <= 4096:
+        raise argparse.ArgumentTypeError(f"{value}: expected between 16 and 4096 pixels")
+    return value
+
+
+def _index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a participant index (a whole number >= 0)") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value}: expected a participant index >= 0")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def import_pybullet_quietly() -> None:
+    """Import pybullet with its build-time banner (printed on stderr) silenced, so that the
+    errors of this command stay one line."""
+    if "pybullet" in sys.modules:
+        return
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            import pybullet  # noqa: F401
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m teaming.view`` (``--help`` documents every option)."""
+    from teaming.sim.render import CAMERA_PRESETS, DEFAULT_CAMERA
+
+    parser = OneLineParser(
+        prog=PROG,
+        description="Watch one simulated gift-wrap trial: in the PyBullet GUI in real time, or "
+                    "recorded headless to a video with --record. Belief bars above the boxes, the "
+                    "robot's goal box outlined, the collision sphere around the hand (red when crossed).",
+        epilog="The trial is the one a study with this config and seed runs for this participant "
+               "and condition. Exit status: 0 done, 2 a mistake in the options, the config or the "
+               "environment. Without a display run the GUI as: xvfb-run -a python -m teaming.view ...")
+    parser.add_argument("config", nargs="?", type=Path, default=None, metavar="CONFIG",
+                        help="experiment TOML file, or a results folder (its manifest.json config); "
+                             "default: the bundled experiments/gift_wrap.toml")
+    parser.add_argument("--participant", "-p", type=_index, required=True, metavar="P",
+                        help="participant index, 0-based (below [study] participants)")
+    parser.add_argument("--condition", "-c", required=True, metavar="C",
+                        help="scheduler to run, a registered name such as fixed, plan or policy")
+    parser.add_argument("--seed", type=_seed, metavar="S", help="study seed ([study] seed)")
+    parser.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
+                        help="GUI: simulated seconds per wall-clock second (default 1, real time)")
+    parser.add_argument("--hold-s", type=float, default=3.0, metavar="S",
+                        help="GUI: keep the last state on screen this long after the trial (default 3)")
+    parser.add_argument("--record", type=Path, metavar="PATH",
+                        help="render headless to PATH instead of the GUI: .mp4 (ffmpeg), .gif (Pillow) "
+                             "or .png (one still, the last frame); needs pip install \".[video]\"")
+    parser.add_argument("--fps", type=_positive_float, default=25.0, metavar="N",
+                        help="frames per simulated second of the recording (default 25, at most the "
+                             "control rate)")
+    parser.add_argument("--width", type=_pixels, default=640, metavar="W", help="frame width (default 640)")
+    parser.add_argument("--height", type=_pixels, default=480, metavar="H", help="frame height (default 480)")
+    parser.add_argument("--max-seconds", type=_positive_float, default=None, metavar="S",
+                        help="stop after S simulated seconds (default: the whole trial)")
+    parser.add_argument("--camera", choices=sorted(CAMERA_PRESETS), default=DEFAULT_CAMERA,
+                        help=f"camera preset (default {DEFAULT_CAMERA})")
+    parser.add_argument("--no-overlay", action="store_true",
+                        help="record the bare scene, without belief bars, goal outline and sphere")
+    return parser
+
+
+# --- checks before any trial runs ----------------------------------------------------------------
+
+
+def display_problem(environ: dict[str, str] | None = None) -> str | None:
+    """Why the PyBullet GUI cannot open here, as one line; None if it can (or we cannot tell).
+
+    On Linux the GUI needs an X display: DISPLAY set and an X server answering on it
+    (PyBullet itself ends the process when it cannot connect, so ask first).
+    """
+    environ = os.environ if environ is None else environ
+    if not sys.platform.startswith("linux"):
+        return None
+    display = environ.get("DISPLAY", "")
+    hint = "run it under a virtual display (xvfb-run -a python -m teaming.view ...) or record headless with --record trial.mp4"
+    if not display:
+        return f"no display for the PyBullet GUI (DISPLAY is not set): {hint}"
+    name = ctypes.util.find_library("X11")
+    if name is None:
+        return f"the PyBullet GUI needs libX11, which is not installed: {hint}"
+    x11 = ctypes.CDLL(name)
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    handle = x11.XOpenDisplay(display.encode())
+    if not handle:
+        return f"cannot open the X display DISPLAY={display!r} for the PyBullet GUI: {hint}"
+    x11.XCloseDisplay(handle)
+    return None
+
+
+def check_output(path: Path, width_px: int, height_px: int) -> str:
+    """The format of ``--record PATH`` after checking suffix, packages, frame size and folder.
+
+    Raises UserError (one line) for any of them.
+    """
+    from teaming.sim.render import VideoUnavailable, check_video_support, even_size_required, video_format
+
+    try:
+        fmt = video_format(path)
+        check_video_support(fmt)
+    except (ValueError, VideoUnavailable) as exc:
+        raise UserError(str(exc)) from None
+    if even_size_required(fmt) and (width_px % 2 or height_px % 2):
+        raise UserError(f"--width {width_px} --height {height_px}: an MP4 needs an even width and height")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise UserError(f"{path}: cannot write there, no folder {folder}")
+    if path.is_dir():
+        raise UserError(f"{path}: is a folder, expected a file name ending in .mp4, .gif or .png")
+    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise UserError(f"{path}: cannot write there (permission denied)")
+    return fmt
+
+
+def load_config(path: Path | None, seed: int | None) -> Any:
+    """The experiment config of a TOML file or of a results folder's manifest; UserError if wrong."""
+    from teaming.config import ConfigError, experiment_from_dict, load_experiment
+
+    overrides = {"study": {"seed": seed}} if seed is not None else {}
+    try:
+        if path is not None and path.is_dir():
+            manifest = path / "manifest.json"
+            try:
+                data = json.loads(manifest.read_text())["config"]
+            except FileNotFoundError:
+                raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
+                                "results folder)") from None
+            except (OSError, ValueError, KeyError, TypeError) as exc:
+                raise UserError(f"{manifest}: no readable config ({type(exc).__name__}: {exc})") from None
+            if seed is not None:
+                data = {**data, "study": {**data.get("study", {}), "seed": seed}}
+            return experiment_from_dict(data, source=str(manifest))
+        return load_experiment(path, overrides)
+    except ConfigError as exc:
+        raise UserError(str(exc)) from None
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such experiment file") from None
+
+
+def check_trial(config: Any, participant: int, condition: str) -> None:
+    """UserError unless ``participant`` is in the study and ``condition`` is a registered scheduler."""
+    from teaming.schedulers.registry import available
+
+    n = config.study.participants
+    if not 0 <= participant < n:
+        raise UserError(f"--participant {participant}: expected an index from 0 to {n - 1} "
+                        f"(the study has {n} participants)")
+    names = available()
+    if condition not in names:
+        close = difflib.get_close_matches(condition, names, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise UserError(f"--condition {condition!r} is not a registered scheduler{hint}: expected one of "
+                        f"{', '.join(names)}")
+
+
+# --- the on_tick callbacks ------------------------------------------------------------------------
+
+
+@dataclass
+class Pacer:
+    """Keeps simulated time ``speed`` times as fast as the wall clock by sleeping.
+
+    ``wait(t_s)`` returns the seconds slept. Ticks are never skipped: after a
+    tick that ran late the next ones do not sleep until the schedule is met again.
+    """
+
+    speed: float = 1.0
+    clock: Callable[[], float] = time.perf_counter
+    sleep: Callable[[float], None] = time.sleep
+    _start: tuple[float, float] | None = None
+
+    def wait(self, t_s: float) -> float:
+        """Sleep until the wall clock reaches simulated time ``t_s``; return the seconds slept."""
+        now = self.clock()
+        if self._start is None:
+            self._start = (now, t_s)
+            return 0.0
+        wall0, t0 = self._start
+        ahead = wall0 + (t_s - t0) / self.speed - now
+        if ahead > 0:
+            self.sleep(ahead)
+            return ahead
+        return 0.0
+
+
+def end_time_s(config: Any, max_seconds: float | None) -> float:
+    """Simulated time at which watching ends: ``max_seconds`` or the trial's time limit."""
+    limit = float(config.episode.time_limit_s)
+    return limit if max_seconds is None else min(limit, max_seconds)
+
+
+def _at_end(t_s: float, end_s: float) -> bool:
+    # The first tick ending at or after ``end_s`` is the last one watched.
+    return t_s >= end_s - 1e-6
+
+
+class Recorder:
+    """``on_tick`` callback rendering frames headless: one whenever :func:`frames_due` goes up.
+
+    Frame j shows the end of the tick during which instant j / fps falls. It
+    stops (StopTrial) at the first tick ending at or after ``end_s``, so a
+    recording holds ``ceil(D * fps)`` frames, D = ``end_s`` or the trial's
+    duration if shorter; a ``.png`` holds the last frame only.
+    """
+
+    def __init__(self, writer: VideoWriter, camera: Camera, fps: float, end_s: float, control_dt_s: float,
+                 threshold_m: float, title: str = "", overlay: bool = True, progress: Any = None):
+        if fps > 1.0 / control_dt_s + 1e-9:
+            raise ValueError(f"--fps {fps:g}: expected at most the control rate {1.0 / control_dt_s:g} Hz")
+        self.writer, self.camera, self.fps = writer, camera, fps
+        self.end_s, self.control_dt_s, self.threshold_m = end_s, control_dt_s, threshold_m
+        self.title, self.overlay, self.progress = title, overlay, progress
+        self.still = writer.format == "png"
+        self.last_t_s = 0.0
+
+    def frame(self, tick: Any) -> Any:
+        """The frame of ``tick``: the rendered world with the overlay drawn on it."""
+        from teaming.sim.overlay import annotate_frame, overlay_state
+
+        image = self.camera.render(tick.world.client)
+        if self.overlay:
+            image = annotate_frame(image, overlay_state(tick, self.threshold_m), self.camera, self.title)
+        return image
+
+    def __call__(self, tick: Any) -> None:
+        from teaming.sim.render import frames_due
+
+        t_s = float(tick.t_s)
+        last = _at_end(t_s, self.end_s)
+        if self.still:
+            if last or tick.task.done:
+                self.writer.append(self.frame(tick))
+        elif self.writer.n_frames < frames_due(min(t_s, self.end_s), self.fps):
+            self.writer.append(self.frame(tick))
+        if self.progress is not None:
+            self.progress.update(t_s - self.last_t_s)
+        self.last_t_s = t_s
+        if last and not tick.task.done:
+            raise StopTrial
+
+
+class GuiViewer:
+    """``on_tick`` callback for the PyBullet GUI: overlay debug items, paced to ``speed`` x real time."""
+
+    def __init__(self, preset: CameraPreset, speed: float, end_s: float, control_dt_s: float,
+                 threshold_m: float, title: str = "", hold_s: float = 3.0, pacer: Pacer | None = None):
+        self.preset, self.end_s, self.control_dt_s = preset, end_s, control_dt_s
+        self.threshold_m, self.title, self.hold_s = threshold_m, title, max(0.0, hold_s)
+        self.pacer = pacer or Pacer(speed)
+        self.overlay: Any = None
+
+    def _open(self, client: int) -> None:
+        import pybullet
+
+        from teaming.sim.overlay import GuiOverlay
+        from teaming.sim.render import place_gui_camera
+
+        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=client)
+        place_gui_camera(self.preset, client)
+        self.overlay = GuiOverlay(client, self.title)
+
+    def __call__(self, tick: Any) -> None:
+        from teaming.sim.overlay import overlay_state
+
+        client = tick.world.client
+        if self.overlay is None:
+            self._open(client)
+        self.overlay.update(overlay_state(tick, self.threshold_m))
+        self.pacer.wait(float(tick.t_s))
+        last = _at_end(float(tick.t_s), self.end_s)
+        if last or tick.task.done:
+            self.overlay.flush_all()
+            self.pacer.sleep(self.hold_s)
+        if last and not tick.task.done:
+            raise StopTrial
+
+
+# --- running ---------------------------------------------------------------------------------------
+
+
+def _title(participant: int, condition: str) -> str:
+    return f"participant {participant}, {condition}"
+
+
+def record(config: Any, args: argparse.Namespace, fmt: str) -> str:
+    """Render the trial headless to ``args.record``; return the line to print."""
+    from tqdm import tqdm
+
+    from teaming.episode import run_trial
+    from teaming.sim.render import CAMERA_PRESETS, Camera, VideoWriter
+
+    control_dt_s = 1.0 / float(config.episode.control_hz)
+    if args.fps > float(config.episode.control_hz) + 1e-9:
+        raise UserError(f"--fps {args.fps:g}: expected at most the control rate {config.episode.control_hz:g} Hz")
+    end_s = end_time_s(config, args.max_seconds)
+    camera = Camera(CAMERA_PRESETS[args.camera], args.width, args.height)
+    writer = VideoWriter(args.record, args.fps, args.width, args.height)
+    progress = tqdm(total=round(end_s, 2), unit="sim s", desc=f"recording {args.record.name}",
+                    disable=None, leave=False, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+    recorder = Recorder(writer, camera, args.fps, end_s, control_dt_s, config.metrics.collision_threshold_m,
+                        _title(args.participant, args.condition), overlay=not args.no_overlay, progress=progress)
+    with writer, progress:
+        try:
+            run_trial(config, args.participant, args.condition, on_tick=recorder, gui=False)
+        except StopTrial:
+            pass
+        n_frames = writer.n_frames
+        path = writer.close()
+    return (f"{path}: {n_frames} frame{'s' if n_frames != 1 else ''} of {args.width} x {args.height}"
+            + ("" if fmt == "png" else f" at {args.fps:g} fps") + f", {recorder.last_t_s:.2f} s of trial")
+
+
+def watch(config: Any, args: argparse.Namespace) -> str:
+    """Run the trial in the PyBullet GUI; return the line to print."""
+    import pybullet
+
+    from teaming.episode import run_trial
+    from teaming.sim.render import CAMERA_PRESETS
+
+    control_dt_s = 1.0 / float(config.episode.control_hz)
+    viewer = GuiViewer(CAMERA_PRESETS[args.camera], args.speed, end_time_s(config, args.max_seconds),
+                       control_dt_s, config.metrics.collision_threshold_m,
+                       _title(args.participant, args.condition), args.hold_s)
+    try:
+        result = run_trial(config, args.participant, args.condition, on_tick=viewer, gui=True)
+    except StopTrial:
+        return f"stopped at {args.max_seconds:g} s of trial"
+    except pybullet.error as exc:
+        if viewer.overlay is None:
+            raise UserError(f"cannot open the PyBullet GUI: {exc}") from None
+        return "the GUI window was closed"
+    metrics = result.metrics
+    return (f"trial done: total {metrics['total_duration_s']:.1f} s, min distance "
+            f"{metrics['min_distance_m']:.3f} m, {metrics['collision_pct']:.2f}% in collision, "
+            f"idle {metrics['idle_s']:.2f} s")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    import_pybullet_quietly()
+    args = build_parser().parse_args(argv)
+    try:
+        if args.record is not None:
+            fmt = check_output(args.record, args.width, args.height)
+        else:
+            problem = display_problem()
+            if problem is not None:
+                raise UserError(problem)
+        config = load_config(args.config, args.seed)
+        check_trial(config, args.participant, args.condition)
+        line = record(config, args, fmt) if args.record is not None else watch(config, args)
+    except UserError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    print(line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

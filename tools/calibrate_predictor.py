@@ -1,0 +1,91 @@
+"""Fit the predictor's inverse temperature to simulated people working alone.
+
+The MaxEnt user model has one free scale (``PredictorConfig.prediction_scale``):
+how much evidence one tick of hand motion is. The paper learns its user model
+from demonstrations; here the demonstrations are participants of a population
+working with the robot parked, seen through the default tracker (noise,
+latency, dropouts). For each candidate scale, this prints the mean log
+probability the predictor gives the box each person is actually heading for
+(the likelihood of the labels), and the share of ticks its top box is right;
+the maximum-likelihood scale is the calibrated value. Nothing here looks at
+any robot method's results.
+
+Usage: python tools/calibrate_predictor.py [--population default] [--people 26] [--seed 1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from teaming.human import Participant, Population, population_config
+from teaming.schedulers.base import Observation, PredictorConfig, RobotState, TaskState
+from teaming.schedulers.prediction import HandGoalPredictor
+from teaming.seeds import trial_seed_sequence
+from teaming.sim.human_body import HumanBodyConfig
+from teaming.sim.tracker import Tracker, TrackerConfig
+from teaming.sim.world import SceneConfig
+from teaming.solo import run_solo
+
+DT_S = 0.02
+
+
+def demonstrations(population: str, people: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per person: tracked hand (n, 3), tracker state (n,), true goal box (n,) and tied mask per tick."""
+    scene = SceneConfig()
+    boxes = scene.box_top_centres()
+    rest = np.asarray(HumanBodyConfig().rest_hand_position_m)
+    pop = Population(population_config(population))
+    runs = []
+    for p in range(people):
+        rngs = [np.random.default_rng(s) for s in trial_seed_sequence(seed, p, "solo").spawn(2)]
+        person = Participant(pop.sample(seed, p), rngs[0], boxes, rest)
+        solo = run_solo(person, duration_s=120.0, dt_s=DT_S)
+        tracker = Tracker(TrackerConfig(), rngs[1], control_hz=1.0 / DT_S)
+        samples = [tracker.observe((i + 1) * DT_S, h) for i, h in enumerate(solo.hand_position[1:])]
+        runs.append((solo, samples))
+    return runs
+
+
+def score(runs, scale: float) -> tuple[float, float]:
+    """Mean log p(true box) and top-box accuracy over ticks with a goal, for ``scale``."""
+    config = PredictorConfig(prediction_scale=scale)
+    boxes = SceneConfig().box_top_centres()
+    logp, hits = [], []
+    for solo, samples in runs:
+        predictor = HandGoalPredictor(config, boxes, DT_S)
+        tied = np.zeros(len(boxes), dtype=bool)
+        for i, sample in enumerate(samples):
+            obs = Observation((i + 1) * DT_S, sample, RobotState(np.zeros(3), np.zeros(3), np.zeros(3)),
+                              TaskState(np.zeros(len(boxes), dtype=bool), tied.copy()))
+            belief = predictor.observe(obs)
+            goal = solo.goal_box[i]
+            if goal >= 0 and not tied.all():
+                logp.append(np.log(max(belief[goal], 1e-12)))
+                hits.append(np.argmax(belief) == goal)
+            if solo.tied_now[i] >= 0:
+                tied[solo.tied_now[i]] = True
+    return float(np.mean(logp)), float(np.mean(hits))
+
+
+def main() -> None:
+    """Print the likelihood of the labels over a grid of scales and the best one."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--population", default="default")
+    parser.add_argument("--people", type=int, default=26)
+    parser.add_argument("--seed", type=int, default=1000, help="not the study's seed: held-out people")
+    args = parser.parse_args()
+    runs = demonstrations(args.population, args.people, args.seed)
+    print(f"{'scale':>6} {'mean log p(true box)':>22} {'top-box accuracy':>17}")
+    best = None
+    for scale in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0):
+        ll, acc = score(runs, scale)
+        print(f"{scale:6.1f} {ll:22.4f} {acc:17.3f}")
+        if best is None or ll > best[1]:
+            best = (scale, ll)
+    print(f"maximum-likelihood prediction_scale: {best[0]}")
+
+
+if __name__ == "__main__":
+    main()

@@ -105,6 +105,11 @@ class Spread:
             object.__setattr__(self, "weights", types.MappingProxyType(
                 {str(k): float(w) for k, w in self.weights.items()}))
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The read-only weights view does not pickle; rebuild from a plain dict (worker processes).
+        weights = dict(self.weights) if self.weights is not None else None
+        return (type(self), (self.dist, self.value, self.mean, self.sd, self.low, self.high, weights))
+
     def __hash__(self) -> int:
         weights = tuple(self.weights.items()) if self.weights is not None else None
         return hash((self.dist, self.value, self.mean, self.sd, self.low, self.high, weights))

@@ -106,8 +106,10 @@ class PredictorConfig:
     """c of the value function (per m)."""
     nominal_hand_speed_mps: float = 1.0
     """Hand speed that counts as a full step of the cost (FACTS.md: reach peak 0.5-1.3 m/s)."""
-    prediction_scale: float = 1.0
-    """Inverse temperature of the MaxEnt user model."""
+    prediction_scale: float = 8.0
+    """Inverse temperature of the MaxEnt user model: the maximum-likelihood value on 26
+    held-out default participants working alone, seen through the default tracker
+    (tools/calibrate_predictor.py; docs/calibration.md)."""
     probability_cap: float = 0.99
     """Cap on the top probability so the belief can recover (the authors used 0.99)."""
     target_offset_m: tuple[float, float, float] = (0.04, 0.0, 0.03)

@@ -49,7 +49,8 @@ def main() -> None:
             trial_s = outcome.episodes["wall_time_s"]
             sim_s = outcome.episodes["sim_steps"].sum() / config.scene.physics_hz
         medians[jobs] = statistics.median(times)
-        failed = f", {len(outcome.errors)} failed" if outcome.errors else ""
+        failed = (f", {len(outcome.errors)} failed (first: {outcome.errors[0]['error']})"
+                  if outcome.errors else "")
         print(f"jobs {jobs}: wall {medians[jobs]:.1f} s (median of {len(times)}), "
               f"{n_trials / medians[jobs]:.2f} trials/s; per trial {trial_s.median():.2f} s median, "
               f"{trial_s.max():.2f} s max; simulated {sim_s:.0f} s "

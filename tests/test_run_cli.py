@@ -127,25 +127,35 @@ def test_a_run_writes_the_results_folder_and_prints_the_summary(tiny, tmp_path):
     assert "Traceback" not in done.stderr
 
 
-def test_command_line_values_override_the_file(tiny, tmp_path):
+# These three call main() in this process: what they check is not about processes.
+
+
+def test_command_line_values_override_the_file(tiny, tmp_path, capsys):
+    from teaming.run import main
+
     out = tmp_path / "out"
-    done = cli(tiny, "--out", out, "--participants", 1, "--conditions", "policy,fixed", "--seed", 9,
-               "--quiet", cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+    status = main([str(tiny), "--out", str(out), "--participants", "1", "--conditions", "policy,fixed",
+                   "--seed", "9", "--quiet", "--jobs", "1"], trial_fn=fake_trial)
+    assert status == 0
     table = episodes(out)
     assert list(table.condition) == ["fixed", "policy"] and set(table.seed) == {9}
-    assert done.stdout.strip() == f"results: {out}"  # --quiet: no summary table
+    assert capsys.readouterr().out.strip() == f"results: {out}"  # --quiet: no summary table
 
 
-def test_the_default_folder_is_named_after_the_study_and_seed(tiny, tmp_path):
-    done = cli(tiny, "--participants", 1, "--quiet", cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+def test_the_default_folder_is_named_after_the_study_and_seed(tiny, tmp_path, monkeypatch):
+    from teaming.run import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main([str(tiny), "--participants", "1", "--quiet", "--jobs", "1"], trial_fn=fake_trial) == 0
     assert (tmp_path / "results" / "tiny-3" / "episodes.csv").is_file()
 
 
-def test_without_config_the_bundled_paper_study_runs(tmp_path):
-    done = cli("--participants", 1, "--conditions", "fixed", "--quiet", cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+def test_without_config_the_bundled_paper_study_runs(tmp_path, monkeypatch):
+    from teaming.run import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["--participants", "1", "--conditions", "fixed", "--quiet", "--jobs", "1"],
+                trial_fn=fake_trial) == 0
     manifest = json.loads((tmp_path / "results" / "gift_wrap-0" / "manifest.json").read_text())
     assert manifest["config"]["study"]["name"] == "gift_wrap"
     assert manifest["config"]["scene"]["n_boxes"] == 4
@@ -254,9 +264,13 @@ def test_ray_missing_exits_2_with_the_extra_to_install(tiny, tmp_path):
 
 # --- real trials (teaming.episode.run_trial) -------------------------------------------------------
 
+REAL_LIMIT_S = 2.5
+
 
 @pytest.mark.slow
-def test_real_trials_run_from_the_command_line_the_same_on_one_and_two_workers(tiny, tmp_path):
+def test_real_trials_run_from_the_command_line_the_same_on_one_and_two_workers(tmp_path):
+    tiny = tmp_path / "tiny.toml"
+    tiny.write_text(TINY.replace("time_limit_s = 4.0", f"time_limit_s = {REAL_LIMIT_S}"))
     for jobs in (1, 2):
         done = cli(tiny, "--out", tmp_path / f"jobs{jobs}", "--jobs", jobs, cwd=tmp_path, trial=None)
         assert done.returncode == 0, done.stderr
@@ -269,7 +283,7 @@ def test_real_trials_run_from_the_command_line_the_same_on_one_and_two_workers(t
     substeps = round(config["scene"]["physics_hz"] / config["episode"]["control_hz"])
     assert len(log) * substeps == table.loc[(table.participant == 0) & (table.condition == "policy"),
                                             "sim_steps"].item()
-    assert log.t_s.iloc[-1] <= 4.0 + 1e-9  # the tiny config's time limit
+    assert log.t_s.iloc[-1] <= REAL_LIMIT_S + 1e-9
     pd.testing.assert_frame_equal(without_timing(tmp_path / "jobs1"), without_timing(tmp_path / "jobs2"))
 
 

@@ -10,6 +10,7 @@ teaming installed) or ``PYTHONPATH=. python benchmarks/world.py``.
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import platform
 import statistics
@@ -45,16 +46,15 @@ def per_call_us(call: Callable[[], object], n_calls: int, repeats: int) -> float
 def rows(world: World) -> list[tuple[str, Callable[[], object], int]]:
     """(name, one call, calls per batch) for every measurement in the running world."""
     client, right, human = world.client, world.robot.right, world.human
-    sweep = iter(np.tile(np.linspace(world.human.rest_hand_position, world.box_top_centres[0] + (0.06, 0, 0.03),
-                                     100), (10**6, 1)))
+    sweep = itertools.cycle(np.linspace(world.human.rest_hand_position,
+                                        world.box_top_centres[0] + (0.06, 0, 0.03), 100))
     heading = np.array([0.0, 0.05, 0.0])
 
     def command() -> None:
         right.command_tool_velocity(heading)
 
     proximity = Proximity.from_world(world)
-    reach = iter(np.tile(np.linspace(world.human.rest_hand_position, right.tool_position() + (0.1, 0, 0), 100),
-                         (10**6, 1)))
+    reach = itertools.cycle(np.linspace(world.human.rest_hand_position, right.tool_position() + (0.1, 0, 0), 100))
 
     def proximity_tick() -> None:
         proximity.update()

@@ -81,13 +81,12 @@ def test_the_lean_is_the_smallest_that_brings_the_hand_within_comfortable_reach(
     angle, direction = lean_for(CONFIG, target)
     pivot = UPRIGHT - (0.0, 0.0, SITTING_SHOULDER_HEIGHT_M)
 
-    def distance(theta):
-        shoulder = pivot + SITTING_SHOULDER_HEIGHT_M * (math.sin(theta) * direction + (0.0, 0.0, math.cos(theta)))
-        return np.linalg.norm(target - shoulder)
-
     scan = np.linspace(0.0, CONFIG.max_lean_rad, 7001)
-    within = [theta for theta in scan if distance(theta) <= CONFIG.comfortable_reach_m]
-    expected = within[0] if within else scan[np.argmin([distance(theta) for theta in scan])]
+    shoulders = pivot + SITTING_SHOULDER_HEIGHT_M * (np.sin(scan)[:, None] * direction
+                                                     + np.cos(scan)[:, None] * (0.0, 0.0, 1.0))
+    distance = np.linalg.norm(target - shoulders, axis=1)
+    within = np.flatnonzero(distance <= CONFIG.comfortable_reach_m)
+    expected = scan[within[0]] if within.size else scan[np.argmin(distance)]
     assert 0.0 <= angle <= CONFIG.max_lean_rad
     assert angle == pytest.approx(expected, abs=2e-3)
 

@@ -17,7 +17,7 @@ from teaming.sim.robot import (
     UnreachableTargetError,
     joint_velocity_bounds,
     limit_acceleration,
-    scale_into_bounds,
+    largest_fraction,
     solve_tool_ik,
     stamp_reach_shortfall_m,
     tool_pose,
@@ -203,8 +203,9 @@ def test_reach_bound_never_refuses_a_pose_the_arm_has(fractions):
 
 
 def test_reach_bound_refuses_points_beyond_the_stretched_arm():
-    # grip level with the shoulder, 1.149 m ahead: the wrist 0.27 m back is 0.879 m out
-    assert stamp_reach_shortfall_m((1.5, -0.191, 0.913 - 0.075)) == pytest.approx(0.879 - 0.855, abs=1e-3)
+    # grip level with the shoulder, 1.149 m ahead; the wrist 0.27 m back up the hand
+    # (30 deg down): 0.234 m nearer and 0.135 m higher, 0.925 m from the shoulder
+    assert stamp_reach_shortfall_m((1.5, -0.191, 0.913 - 0.075)) == pytest.approx(0.925 - 0.855, abs=1e-3)
     assert stamp_reach_shortfall_m((0.9, 0.0, 0.9)) < 0
 
 
@@ -254,7 +255,7 @@ def test_tool_tracks_a_straight_line_at_0_3_m_per_s(fresh):
     assert_inside_joint_limits(record)
 
 
-@pytest.mark.parametrize("k", [0, 3])
+@pytest.mark.parametrize("k", range(4))
 def test_velocity_control_takes_the_stamp_from_home_to_a_box_and_down(fresh, k):
     # A stamping action by feedback on the tool position only: transit, above-box, touch.
     arm, scene = fresh.robot.right, fresh.scene
@@ -263,6 +264,25 @@ def test_velocity_control_takes_the_stamp_from_home_to_a_box_and_down(fresh, k):
         records.append(run(fresh, arm, lambda tip, goal=goal: 2.0 * (goal - tip), 6.0))
         assert np.linalg.norm(arm.tool_position() - goal) < 0.005
     record = {key: np.concatenate([r[key] for r in records]) for key in records[0]}
+    assert max(tilt_deg(a) for a in record["axis"]) < 3.0
+    assert_inside_joint_limits(record)
+    # Stamping box k, the right hand hangs over box k alone, its tool plate well above it.
+    robot = fresh.robot
+    for link in [robot.link_indices[f"right_{part}"] for part in HAND_LINKS] + [robot.link_indices["right_stamp"]]:
+        low, high = pybullet.getAABB(robot.body_id, link, physicsClientId=fresh.client)
+        for j, top in enumerate(fresh.box_top_centres):
+            over = (low[0] < top[0] + 0.06 and high[0] > top[0] - 0.06
+                    and low[1] < top[1] + 0.08 and high[1] > top[1] - 0.08)
+            assert not over or j == k
+    plate, _ = link_pose(fresh, robot.link_indices["right_hand_palm"])
+    assert plate[2] > scene.stamp_down(k)[2] + 0.15
+
+
+def test_left_palm_follows_velocity_commands_too(fresh):
+    arm = fresh.robot.left
+    goal = arm.home_tool_position + (0.1, -0.1, -0.1)
+    record = run(fresh, arm, lambda tip: 2.0 * (goal - tip), 4.0)
+    assert np.linalg.norm(arm.tool_position() - goal) < 0.005
     assert max(tilt_deg(a) for a in record["axis"]) < 3.0
     assert_inside_joint_limits(record)
 
@@ -336,14 +356,16 @@ def test_acceleration_limit_caps_every_joint(task, null, step):
 
 
 @settings(max_examples=200)
-@given(st.lists(st.floats(-5, 5), min_size=7, max_size=7), st.lists(st.floats(0, 2), min_size=7, max_size=7),
-       st.lists(st.floats(0, 2), min_size=7, max_size=7))
-def test_scaling_into_bounds_keeps_the_direction(velocity, low, high):
-    velocity = np.array(velocity)
-    scaled = scale_into_bounds(velocity, -np.array(low), np.array(high))
-    assert np.all(scaled >= -np.array(low) - 1e-12) and np.all(scaled <= np.array(high) + 1e-12)
-    assert np.linalg.norm(np.cross(scaled[:3], velocity[:3])) <= 1e-9 * (1 + np.linalg.norm(velocity) ** 2)
-    assert scaled @ velocity >= 0
+@given(st.lists(st.floats(-1, 1), min_size=7, max_size=7), st.lists(st.floats(-5, 5), min_size=7, max_size=7))
+def test_largest_fraction_is_the_most_of_a_step_that_fits(base_fraction, step):
+    low, high = -np.full(7, 1.0), np.full(7, 1.0)
+    base, step = np.array(base_fraction), np.array(step)
+    s = largest_fraction(base, step, low, high)
+    moved = base + s * step
+    assert 0.0 <= s <= 1.0
+    assert np.all(moved >= low - 1e-9) and np.all(moved <= high + 1e-9)
+    # maximal: the whole step fits, or some joint ends on a bound
+    assert s == 1.0 or np.isclose(np.abs(moved).max(), 1.0)
 
 
 @pytest.mark.parametrize("field, value", [

@@ -176,14 +176,15 @@ def _arm(side: herb.Side) -> tuple[list[Link], list[Joint]]:
     if side == "right":
         links.append(Link(herb.STAMP_LINK, 0.02, [Shape("cylinder", (herb.MARKER_RADIUS_M, herb.MARKER_LENGTH_M))],
                           STAMP_RED))
+        centre = herb.MARKER_GRIP_IN_FLANGE_M + herb.MARKER_CENTRE_DROP_M * herb.TOOL_DOWN_AXIS_IN_FLANGE
         joints.append(Joint("right_stamp_grasp", "fixed", name["hand_palm"], herb.STAMP_LINK,
-                            (0.0, -herb.MARKER_CENTRE_DROP_M, herb.MARKER_GRIP_DISTANCE_M), (HALF_PI, 0.0, 0.0)))
+                            tuple(centre), herb.TOOL_FRAME_RPY_RAD))
         links.append(Link(tool, LIGHT_MASS_KG))
         joints.append(Joint(f"{tool}_frame", "fixed", herb.STAMP_LINK, tool, (0.0, 0.0, herb.MARKER_LENGTH_M / 2)))
     else:
         links.append(Link(tool, LIGHT_MASS_KG))
         joints.append(Joint(f"{tool}_frame", "fixed", name["hand_palm"], tool,
-                            tuple(herb.PALM_CENTRE_IN_FLANGE_M), (HALF_PI, 0.0, 0.0)))
+                            tuple(herb.PALM_CENTRE_IN_FLANGE_M), herb.TOOL_FRAME_RPY_RAD))
     return links, joints
 
 

@@ -739,7 +739,7 @@
   <joint name="right_stamp_grasp" type="fixed">
     <parent link="right_hand_palm" />
     <child link="right_stamp" />
-    <origin xyz="0 -0.025 0.21" rpy="1.570796327 0 0" />
+    <origin xyz="0 -0.02165063509 0.2225" rpy="1.047197551 0 0" />
   </joint>
   <joint name="right_stamp_tip_frame" type="fixed">
     <parent link="right_stamp" />
@@ -823,6 +823,6 @@
   <joint name="left_palm_centre_frame" type="fixed">
     <parent link="left_hand_palm" />
     <child link="left_palm_centre" />
-    <origin xyz="0 0 0.087" rpy="1.570796327 0 0" />
+    <origin xyz="0 0 0.087" rpy="1.047197551 0 0" />
   </joint>
 </robot>

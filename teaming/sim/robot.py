@@ -65,36 +65,51 @@ PALM_LENGTH_M = 0.087          # F/T sensor 0.012 + palm to the finger knuckles 
 FINGER_LENGTH_M = 0.123        # knuckle to the marker: proximal 0.07 + part of the distal link
 MARKER_RADIUS_M = 0.02
 MARKER_LENGTH_M = 0.10
-# The marker is held in a BarrettHand power grasp: its axis is perpendicular to the
-# approach axis (along -y7 from grip to tip) and crosses it at MARKER_GRIP_DISTANCE_M
-# from the tool plate, at the finger tips (0.087 + 0.123), the short end of FACTS.md's
-# 0.21-0.35 m; with the marker pointing down, the hand is level and reaches out
-# horizontally toward the box, which gives the right arm the whole default row.
 MARKER_GRIP_DISTANCE_M = PALM_LENGTH_M + FINGER_LENGTH_M
-MARKER_CENTRE_DROP_M = 0.025   # marker centre below the hand axis (it sticks out below the grip)
-TOOL_DOWN_AXIS_IN_FLANGE = np.array([0.0, -1.0, 0.0])  # kept pointing down (world -z)
-# The control point's link frame in the tool-plate frame (turned +pi/2 about x): its x is
-# the plate's x, its y the approach axis, its z the tool axis (TOOL_DOWN_AXIS_IN_FLANGE).
-TOOL_FRAME_IN_FLANGE = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+# The marker is pinched at the finger tips, MARKER_GRIP_DISTANCE_M out from the tool
+# plate (0.087 + 0.123: the short end of FACTS.md's 0.21-0.35 m), its axis in the
+# hand's y7-z7 plane, tilted MARKER_TILT_RAD from -y7 toward the approach axis z7.
+# With the marker pointing down the hand then points 30 deg below the horizontal: the
+# tool plate is 0.185 m over the box tops while stamping, the fingers run down from
+# there to the grip, and the arm still reaches the default row and a six-box row 0.25 m
+# apart. (A marker along z7, the hand pointing straight down, puts the wrist 0.27 m
+# above the tip: then the right arm misses the far box (+y) at any row x from 0.8 m;
+# across the hand, along -y7, the level palm hovers 0.075 m over the next box; at 45
+# deg the six-box row's end box is out of reach.)
+MARKER_TILT_RAD = math.pi / 6
+MARKER_CENTRE_DROP_M = 0.025   # grip to marker centre, along the marker (it sticks out below the grip)
+TOOL_DOWN_AXIS_IN_FLANGE = np.array([0.0, -math.cos(MARKER_TILT_RAD), math.sin(MARKER_TILT_RAD)])
+# The control point's link frame in the tool-plate frame, turned (pi/2 - tilt) about x:
+# its z is the tool axis (TOOL_DOWN_AXIS_IN_FLANGE), its x the plate's x.
+_TURN_RAD = math.pi / 2 - MARKER_TILT_RAD
+TOOL_FRAME_IN_FLANGE = np.array([[1.0, 0.0, 0.0], [0.0, math.cos(_TURN_RAD), -math.sin(_TURN_RAD)],
+                                 [0.0, math.sin(_TURN_RAD), math.cos(_TURN_RAD)]])
+TOOL_FRAME_RPY_RAD = (_TURN_RAD, 0.0, 0.0)
+MARKER_GRIP_IN_FLANGE_M = np.array([0.0, 0.0, MARKER_GRIP_DISTANCE_M])
 TOOL_OFFSETS_M = {  # control point in the tool-plate frame
-    "right": np.array([0.0, -(MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2), MARKER_GRIP_DISTANCE_M]),
+    "right": MARKER_GRIP_IN_FLANGE_M + (MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2) * TOOL_DOWN_AXIS_IN_FLANGE,
     "left": np.array([0.0, 0.0, PALM_LENGTH_M]),
 }
 PALM_CENTRE_IN_FLANGE_M = np.array([0.0, 0.0, PALM_LENGTH_M])
 
-# Home: palms at about (0.585, +-0.44, 1.31) m (FACTS.md), hands level, tool axis down,
-# elbows out to the sides. Found once by ``solve_tool_ik`` (seeded with the posture
-# below); the tests check that they still put the palms there.
+# Home: palms at about (0.585, +-0.44, 1.31) m (FACTS.md), tool axis down, elbows out
+# to the sides. Found once by ``solve_tool_ik`` (seeded with the posture below); the
+# tests check that they still put the palms there.
 HOME_JOINT_POSITIONS_RAD = {
-    "right": np.array([1.275771, -1.609037, 0.898555, 1.948763, -0.019374, 0.815567, 0.956486]),
-    "left": np.array([-1.333837, -1.424585, -1.069012, 1.942868, -3.116524, -0.916427, -1.065189]),
+    "right": np.array([1.129041, -1.673199, 0.945419, 1.904552, -3.725507, -1.140884, -1.632561]),
+    "left": np.array([-1.140513, -1.601854, -1.120620, 2.005679, -2.272039, -1.197163, -1.932555]),
 }
 # What velocity control pulls the redundancy toward. The right arm's is its pose with
-# the stamp 0.22 m above the middle of the default row, elbow up and out: from there
-# J2 stays clear of 0 (upper arm along J1, the shoulder singularity HERB's sideways
-# mount puts straight ahead) over the whole row. The left arm, idle, keeps its home.
+# the stamp 0.22 m above the middle of the default row, elbow up and out, chosen among
+# IK solutions because from it (and home) velocity control covers rows at x = 0.85-0.95
+# (four boxes 0.30 m apart, six 0.25 m apart) with the stamp within 0.5 deg of vertical
+# and every joint 0.29 rad inside its limits,
+# where other branches pass the shoulder singularity HERB's sideways mount puts straight
+# ahead (J2 = 0, upper arm along J1) and tilt the stamp. In this branch the hand meets
+# a box pointing roughly along +y, its tool plate 0.19 m to the robot's right of the
+# marker, 0.185 m above the box tops. The left arm, idle, keeps its home.
 POSTURE_JOINT_POSITIONS_RAD = {
-    "right": np.array([1.349139, -0.755561, 0.539271, 1.938915, -0.291019, 0.498296, 0.638975]),
+    "right": np.array([0.961773, -0.851042, 0.808384, 1.868704, -3.965689, -0.731979, -1.799711]),
     "left": HOME_JOINT_POSITIONS_RAD["left"],
 }
 # Shoulder-to-wrist-centre distance over the J4 range (DH frame 0 to frame 5), m:
@@ -112,13 +127,7 @@ class RobotConfig:
     ``max_tool_speed_mps``: commanded tool speeds are clipped to it;
     ``dls_damping``: damped-least-squares damping (m, rad);
     ``orientation_gain_per_s``: how fast a tilted tool axis is turned back down;
-    ``approach_heading_rad``, ``heading_gain_per_s``: in the redundancy left by the tool
-    task, the hand's approach axis turns toward this heading in the horizontal plane
-    (0: +x, from HERB toward the person), so the wrist and forearm stay on HERB's side
-    of a box being stamped, not over its neighbours;
-    ``elbow_lift_gain``: then the elbow rises (gradient of its height, rad/s per m/rad),
-    keeping the arm high above the boxes;
-    ``posture_gain_per_s``: and the joints drift toward the control posture;
+    ``posture_gain_per_s``: null-space pull toward the control posture;
     ``joint_limit_margin_rad``: joints stop this far inside their limits;
     ``drift_gain_per_s``: how fast the joints are pulled back onto the integral of the
     commanded velocities (the velocity motors drift under gravity by ~1e-3 rad/s);
@@ -130,9 +139,6 @@ class RobotConfig:
     max_tool_speed_mps: float = 0.5
     dls_damping: float = 0.02
     orientation_gain_per_s: float = 5.0
-    approach_heading_rad: float = 0.0
-    heading_gain_per_s: float = 2.0
-    elbow_lift_gain: float = 4.0
     posture_gain_per_s: float = 0.3
     joint_limit_margin_rad: float = 0.05
     drift_gain_per_s: float = 5.0
@@ -144,6 +150,7 @@ class RobotConfig:
         if len(speeds) != 7 or not all(np.isfinite(s) and s > 0 for s in speeds):
             raise ValueError(f"{name}.joint_speed_limits_rad_s = {list(speeds)}: "
                              "expected 7 speeds > 0 rad/s (J1..J7)")
+        object.__setattr__(self, "joint_speed_limits_rad_s", tuple(float(s) for s in speeds))
         positive = {
             "joint_acceleration_limit_rad_s2": "an acceleration > 0 rad/s^2",
             "max_tool_speed_mps": "a speed > 0 m/s",
@@ -156,9 +163,7 @@ class RobotConfig:
                 raise ValueError(f"{name}.{field} = {value}: expected {expected}")
         if not (np.isfinite(self.dls_damping) and 0 < self.dls_damping < 1):
             raise ValueError(f"{name}.dls_damping = {self.dls_damping}: expected a damping in (0, 1)")
-        if not np.isfinite(self.approach_heading_rad):
-            raise ValueError(f"{name}.approach_heading_rad = {self.approach_heading_rad}: expected an angle in rad")
-        for field in ("heading_gain_per_s", "elbow_lift_gain", "posture_gain_per_s", "drift_gain_per_s"):
+        for field in ("posture_gain_per_s", "drift_gain_per_s"):
             value = getattr(self, field)
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name}.{field} = {value}: expected a gain >= 0 1/s")
@@ -172,6 +177,10 @@ class UnreachableTargetError(ValueError):
 
 
 # --- kinematics in numpy (no PyBullet state) ---------------------------------------------------
+
+_MAX_DRIFT_RAD_S = 0.05   # bound on the drift correction: it only ever undoes the motors' creep
+_LIMIT_ZONE_RAD = 0.3     # posture_velocity pushes joints out of this zone inside their limits
+_LIMIT_PUSH_PER_S = 4.0   # ... at this rate per rad of intrusion
 
 
 def arm_base_transform(side: Side) -> NDArray[np.float64]:
@@ -218,27 +227,6 @@ def tool_frame(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: Arr
     return plate[:3, 3] + plate[:3, :3] @ point, plate[:3, :3] @ TOOL_FRAME_IN_FLANGE
 
 
-def elbow_height_gradient(side: Side, joint_positions_rad: ArrayLike) -> NDArray[np.float64]:
-    """How fast the elbow (DH frame 3's origin) rises per joint, m/rad, shape (7,) (J4..J7: 0)."""
-    q = np.asarray(joint_positions_rad, dtype=float)
-    frames = wam_frames(side, np.concatenate([q[:3], np.zeros(4)]))[:4]
-    elbow = frames[3, :3, 3]
-    gradient = np.zeros(7)
-    for i in range(3):
-        axis, origin = frames[i, :3, 2], frames[i, :3, 3]
-        offset = elbow - origin
-        gradient[i] = axis[0] * offset[1] - axis[1] * offset[0]   # z of axis x offset
-    return gradient
-
-
-def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotConfig) -> NDArray[np.float64]:
-    """The joint velocity (7,) rad/s the arm's redundancy is spent on, after the tool and the
-    hand's heading: lift the elbow, drift toward the control posture."""
-    q = np.asarray(joint_positions_rad, dtype=float)
-    return (config.elbow_lift_gain * elbow_height_gradient(side, q)
-            + config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q))
-
-
 def tool_jacobian(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: ArrayLike | None = None,
                   ) -> NDArray[np.float64]:
     """Geometric Jacobian of ``side``'s control point (or ``point_in_plate_m``), shape (6, 7):
@@ -250,23 +238,37 @@ def tool_jacobian(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: 
     return np.vstack([np.cross(axes, point - origins).T, axes.T])
 
 
+def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotConfig) -> NDArray[np.float64]:
+    """The joint velocity (7,) rad/s the arm's redundancy is spent on: drift toward the
+    control posture, and out of a zone near each joint limit (where the braking bounds
+    would otherwise stop the whole arm)."""
+    q = np.asarray(joint_positions_rad, dtype=float)
+    lower = WAM_JOINT_LIMITS_RAD[:, 0] + config.joint_limit_margin_rad
+    upper = WAM_JOINT_LIMITS_RAD[:, 1] - config.joint_limit_margin_rad
+    push = np.maximum(0.0, _LIMIT_ZONE_RAD - (q - lower)) - np.maximum(0.0, _LIMIT_ZONE_RAD - (upper - q))
+    return config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q) + _LIMIT_PUSH_PER_S * push
+
+
 def stamp_reach_shortfall_m(tool_target: ArrayLike) -> float:
     """How far (m) a down-pointing stamp tip at ``tool_target`` (3,) lies outside any pose
     of the right arm; > 0 means no joint positions can reach it (a necessary condition:
     joint limits can still forbid a target with a shortfall <= 0).
 
-    With the marker down the hand is level, so the wrist centre sits at the grip's height
-    on a horizontal circle of radius ``MARKER_GRIP_DISTANCE_M + d7`` around the grip (the
-    hand may point any way); some point of that circle must lie between
-    ``WRIST_MIN_REACH_M`` and ``WRIST_MAX_REACH_M`` from the shoulder.
+    With the marker down the hand points MARKER_TILT_RAD below the horizontal, so the
+    wrist centre lies ``MARKER_GRIP_DISTANCE_M + d7`` back up the hand from the grip: on a
+    horizontal circle around the grip (the hand may point any way), that much times
+    sin(tilt) above it; some point of the circle must lie between ``WRIST_MIN_REACH_M``
+    and ``WRIST_MAX_REACH_M`` from the shoulder.
     """
     target = np.asarray(tool_target, dtype=float)
     grip = target + np.array([0.0, 0.0, MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2])
+    back_m = MARKER_GRIP_DISTANCE_M + WAM_DH[6, 2]
     offset = grip - np.asarray(SHOULDER_POSITIONS_M["right"])
-    circle_m = MARKER_GRIP_DISTANCE_M + WAM_DH[6, 2]
-    horizontal = float(np.hypot(offset[0], offset[1]))
-    nearest = float(np.hypot(abs(horizontal - circle_m), offset[2]))
-    farthest = float(np.hypot(horizontal + circle_m, offset[2]))
+    circle_m = back_m * math.cos(MARKER_TILT_RAD)
+    rise_m = offset[2] + back_m * math.sin(MARKER_TILT_RAD)
+    horizontal = math.hypot(offset[0], offset[1])
+    nearest = math.hypot(abs(horizontal - circle_m), rise_m)
+    farthest = math.hypot(horizontal + circle_m, rise_m)
     return max(nearest - WRIST_MAX_REACH_M, WRIST_MIN_REACH_M - farthest)
 
 
@@ -307,8 +309,6 @@ def solve_tool_ik(
 
 # --- velocity control, pure numpy --------------------------------------------------------------
 
-_MAX_DRIFT_RAD_S = 0.05   # bound on the drift correction: it only ever undoes the motors' creep
-
 
 def joint_velocity_bounds(
     q_rad: NDArray[np.float64], lower_rad: NDArray[np.float64], upper_rad: NDArray[np.float64],
@@ -338,16 +338,11 @@ def limit_acceleration(
     toward the new command, keeping its path); the posture part, ``null_change_rad_s`` (n,),
     gets what room is left, scaled the same way.
     """
-    largest = float(np.max(np.abs(task_change_rad_s)))
-    if largest > max_change_rad_s:
-        return task_change_rad_s * (max_change_rad_s / largest)
-    total = task_change_rad_s + null_change_rad_s
-    if float(np.max(np.abs(total))) <= max_change_rad_s:
-        return total
-    room = np.ones_like(null_change_rad_s)
-    np.divide(max_change_rad_s - task_change_rad_s, null_change_rad_s, out=room, where=null_change_rad_s > 0)
-    np.divide(-max_change_rad_s - task_change_rad_s, null_change_rad_s, out=room, where=null_change_rad_s < 0)
-    return task_change_rad_s + null_change_rad_s * float(np.clip(np.min(room), 0.0, 1.0))
+    step = np.full_like(task_change_rad_s, max_change_rad_s)
+    task = largest_fraction(np.zeros_like(task_change_rad_s), task_change_rad_s, -step, step)
+    if task < 1.0:
+        return task_change_rad_s * task
+    return task_change_rad_s + null_change_rad_s * largest_fraction(task_change_rad_s, null_change_rad_s, -step, step)
 
 
 def damped_inverse_and_null_space(
@@ -363,70 +358,56 @@ def damped_inverse_and_null_space(
     return inverse, np.eye(jacobian.shape[1]) - rows.T @ rows
 
 
-def scale_into_bounds(
-    velocity_rad_s: NDArray[np.float64], low: NDArray[np.float64], high: NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """``velocity_rad_s`` (n,) scaled by the largest common factor in [0, 1] that puts every
-    joint inside ``[low, high]`` (each (n,), with ``low <= 0 <= high``): the tool keeps its
-    direction and slows down instead of leaving its path."""
-    over, under = velocity_rad_s > high, velocity_rad_s < low
+def largest_fraction(base: NDArray[np.float64], step: NDArray[np.float64], low: NDArray[np.float64],
+                     high: NDArray[np.float64]) -> float:
+    """The largest s in [0, 1] with ``low <= base + s * step <= high`` (all (n,), ``base``
+    inside the bounds): how much of ``step`` fits, the same fraction for every joint."""
+    target = base + step
+    over, under = target > high, target < low
     if not (over.any() or under.any()):
-        return velocity_rad_s
-    room = np.ones_like(velocity_rad_s)
-    np.divide(high, velocity_rad_s, out=room, where=over)
-    np.divide(low, velocity_rad_s, out=room, where=under)
-    return velocity_rad_s * float(np.clip(np.min(room), 0.0, 1.0))
+        return 1.0
+    room = np.ones_like(step)
+    np.divide(high - base, step, out=room, where=over)
+    np.divide(low - base, step, out=room, where=under)
+    return float(np.clip(np.min(room), 0.0, 1.0))
 
 
 def joint_velocity_command(
-    jacobian: NDArray[np.float64], tool_rotation: NDArray[np.float64], tool_velocity_mps: NDArray[np.float64],
+    jacobian: NDArray[np.float64], tool_axis: NDArray[np.float64], tool_velocity_mps: NDArray[np.float64],
     q_rad: NDArray[np.float64], previous_rad_s: NDArray[np.float64], reference_rad: NDArray[np.float64],
     posture_rad_s: NDArray[np.float64], config: RobotConfig, dt_s: float,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``(command, motors)``, joint velocities (7,) rad/s each, for one control period
     ``dt_s`` that move the tool at ``tool_velocity_mps`` (3,) (clipped to
-    ``config.max_tool_speed_mps``) while turning the tool axis back toward world -z.
+    ``config.max_tool_speed_mps``) while turning ``tool_axis`` (3,) back toward world -z.
 
-    ``jacobian`` (6, 7) is the tool point's (linear rows, then angular, world frame);
-    ``tool_rotation`` (3, 3) its frame (columns: plate x, approach axis, tool axis).
-    Three levels, each in the null space of those before (damped least squares for the
-    first, exact projections): (1) the tool's velocity and the tilt of its axis (5 rows:
-    rotation about the vertical does not tilt it); (2) the approach axis's heading
-    toward ``config.approach_heading_rad``; (3) ``posture_rad_s`` (``posture_velocity``).
-    Where a joint would exceed its speed or its braking bound before a position limit,
-    the whole velocity is scaled down (the tool slows on its path); the change from
-    ``previous_rad_s`` (the last ``command``) is then held to the acceleration limit,
-    level 1's part of it first (``limit_acceleration``). ``motors`` adds the pull back
-    onto ``reference_rad`` (where the commands so far should have taken the joints);
-    both keep the braking bounds, which outrank the acceleration limit.
+    ``jacobian`` (6, 7) is the tool point's (linear rows, then angular, world frame). The
+    task has 5 rows, the tool's velocity and the tilt of its axis (rotation about the
+    vertical does not tilt it), solved by damped least squares; ``posture_rad_s``
+    (``posture_velocity``) goes into its exact null space. Where a joint would exceed its
+    speed or its braking bound before a position limit, the whole velocity is scaled down
+    (the tool slows on its path). The change from ``previous_rad_s`` (the last
+    ``command``) is then held to the acceleration limit, the task's part first
+    (``limit_acceleration``). ``motors`` adds the pull back onto ``reference_rad`` (where
+    the commands so far should have taken the joints); both keep the braking bounds,
+    which outrank the acceleration limit.
     """
     velocity = np.asarray(tool_velocity_mps, dtype=float)
     speed = math.hypot(*velocity)
     if speed > config.max_tool_speed_mps:
         velocity = velocity * (config.max_tool_speed_mps / speed)
-    axis, approach = tool_rotation[:, 2], tool_rotation[:, 1]
     # Turn the axis toward -z: angular velocity gain * (axis x (0, 0, -1)), its x and y.
     gain = config.orientation_gain_per_s
-    task = np.array([velocity[0], velocity[1], velocity[2], -gain * axis[1], gain * axis[0]])
+    task = np.array([velocity[0], velocity[1], velocity[2], -gain * tool_axis[1], gain * tool_axis[0]])
     margin = config.joint_limit_margin_rad
     low, high = joint_velocity_bounds(
         q_rad, WAM_JOINT_LIMITS_RAD[:, 0] + margin, WAM_JOINT_LIMITS_RAD[:, 1] - margin,
         np.asarray(config.joint_speed_limits_rad_s), config.joint_acceleration_limit_rad_s2, dt_s)
-    inverse, level_one_null = damped_inverse_and_null_space(jacobian[:5], config.dls_damping)
-    null = level_one_null
-    primary = inverse @ task
-    # Level 2: yaw rate about the vertical toward the wanted heading, in level 1's null space.
-    heading_error = math.remainder(config.approach_heading_rad - math.atan2(approach[1], approach[0]), math.tau)
-    yaw_row = jacobian[5] @ null
-    yaw_norm = float(yaw_row @ yaw_row)
-    secondary = np.zeros(7)
-    if yaw_norm > 1e-9:
-        yaw_rate = config.heading_gain_per_s * heading_error - float(jacobian[5] @ primary)
-        secondary = yaw_row * (yaw_rate / yaw_norm)
-        null = null - np.outer(yaw_row, yaw_row) / yaw_norm
-    wanted = scale_into_bounds(primary + secondary + null @ posture_rad_s, low, high)
+    inverse, null = damped_inverse_and_null_space(jacobian[:5], config.dls_damping)
+    wanted = inverse @ task + null @ posture_rad_s
+    wanted = wanted * largest_fraction(np.zeros(7), wanted, low, high)
     change = wanted - previous_rad_s
-    redundant_change = level_one_null @ change
+    redundant_change = null @ change
     change = limit_acceleration(change - redundant_change, redundant_change,
                                 config.joint_acceleration_limit_rad_s2 * dt_s)
     command = np.clip(previous_rad_s + change, low, high)
@@ -524,7 +505,7 @@ class Arm:
                                                      physicsClientId=self.client)
         jacobian = np.vstack([np.asarray(linear)[:, self._columns], np.asarray(angular)[:, self._columns]])
         command, motors = joint_velocity_command(
-            jacobian, self.tool_rotation(), np.asarray(v_mps, dtype=float), q, self._command, self._reference,
+            jacobian, self.tool_axis(), np.asarray(v_mps, dtype=float), q, self._command, self._reference,
             posture_velocity(self.side, q, self.config), self.config, self.control_dt_s)
         self._command = command
         self._reference = self._reference + command * self.control_dt_s

@@ -59,13 +59,15 @@ class SceneConfig:
     over box k's top centre, ``stamp_down(k)`` touches it, ``transit(k)`` is
     ``transit_height_m`` over it (the robot moves between boxes that high).
 
-    ``row_x_m`` defaults to 0.90 m, FACTS.md's "about 0.9 m in front of HERB": there
-    HERB's right arm reaches every default box (transit, above-box and stamp-down) with
-    the stamp straight down and every joint at least 0.3 rad inside its limits (checked
-    by tests/test_sim_robot.py), and the person across the table (shoulder at x = 1.62)
-    reaches the near side of each box by leaning forward at most ~0.2 m. Nearer the
-    robot (0.80) the person leans more; farther (0.95) the right arm's joint margins
-    over the leftmost box shrink.
+    ``row_x_m`` defaults to 0.90 m, FACTS.md's "about 0.9 m in front of HERB". There the
+    right arm reaches every default box's transit, above-box and stamp-down targets
+    with the stamp straight down (tests/test_sim_robot.py; by velocity control from
+    home every joint stays 0.29 rad inside its limits), as it does anywhere from 0.85
+    to 0.95 m, and a six-box row 0.25 m apart too (at 0.30 m apart the sixth box, at
+    y = 0.75, is out of its reach at any x). Nearer the robot the person leans more:
+    across the table (right shoulder at x = 1.62, y = 0.20) they reach boxes 1-3
+    leaning 0.15-0.28 m; box 0, 0.65 m to their left, takes their largest lean
+    (HumanBodyConfig).
 
     ``physics_hz / control_hz`` must be a whole number: ``World.step_control_period``
     runs that many physics steps (250 Hz: five per 50 Hz tick).

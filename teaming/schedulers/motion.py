@@ -24,8 +24,9 @@ MIN_JERK_PEAK = 1.875
 class MotionConfig:
     """Speeds and pauses of the robot's planned motions ([motion] section)."""
 
-    transit_speed_mps: float = 0.3
-    """Peak tool speed between home and boxes (FACTS.md: 0.2-0.5 m/s in HRI work)."""
+    transit_speed_mps: float = 0.38
+    """Peak tool speed between home and boxes (FACTS.md: 0.2-0.5 m/s in HRI work), calibrated
+    so that ``fixed``, which predicts nothing, takes the paper's 46 s (tools/calibrate_transit.py)."""
     approach_speed_mps: float = 0.04
     """Peak tool speed of the guarded move down onto the box (FACTS.md: 0.02-0.05 m/s)."""
     planning_time_s: float = 0.5

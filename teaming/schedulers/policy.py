@@ -46,8 +46,8 @@ _ZERO = np.zeros(3)
 class PolicyConfig:
     """Parameters of the teaming policy ([policy] section)."""
 
-    max_speed_mps: float = 0.3
-    """Tool speed far from every target (the same transit speed as the planner's default)."""
+    max_speed_mps: float = 0.38
+    """Tool speed far from every target: the robot's calibrated transit speed, as for the planner."""
     epsilon_m: float = 0.02
     """A robot goal is reached when the tool is this close to it (m)."""
     abort_belief: float = 0.5

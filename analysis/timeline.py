@@ -290,7 +290,7 @@ def draw_belief(ax: Axes, log: pd.DataFrame, n_boxes: int) -> None:
         for k, column in enumerate(columns):
             ax.plot(t_s, values[:, k], color=BOX_COLOURS[k % len(BOX_COLOURS)], linewidth=1.6, label=f"box {k}",
                     path_effects=edge)
-        ax.legend(loc="upper right", ncol=min(n_boxes, 6), fontsize=8, frameon=False)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
     ax.set_ylim(-0.02, 1.05)
     ax.set_ylabel("belief over\nthe person's goal")
 
@@ -308,7 +308,7 @@ def draw_distance(ax: Axes, log: pd.DataFrame, threshold_m: float) -> None:
     top = max(float(finite.max()) if finite.size else 0.0, 2 * threshold_m) * 1.05
     ax.set_ylim(min(0.0, float(finite.min()) if finite.size else 0.0), top)
     ax.set_ylabel("distance (m)")
-    ax.legend(loc="upper right", fontsize=8, frameon=False)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
 
 
 def draw_work(ax: Axes, log: pd.DataFrame, n_boxes: int, dt_s: float) -> None:
@@ -329,7 +329,7 @@ def draw_work(ax: Axes, log: pd.DataFrame, n_boxes: int, dt_s: float) -> None:
     ax.set_ylabel("who works on\nwhich box")
     handles = [Patch(**{k: v for k, v in style.items()}) for style in LANE_STYLE.values()]
     handles.append(Patch(facecolor=IDLE_COLOUR, alpha=0.6, label="person idle"))
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=5, fontsize=8, frameon=False)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
 
 
 def timeline_figure(log: pd.DataFrame, config: MetricsConfig, dt_s: float, title: str = "") -> Figure:
@@ -349,14 +349,15 @@ def timeline_figure(log: pd.DataFrame, config: MetricsConfig, dt_s: float, title
     draw_work(axes[2], log, n_boxes, dt_s)
     for ax in axes:
         _shade(ax, idle_spans, IDLE_COLOUR, 0.6)
-        for column, label in (("human_done", "person done"), ("robot_done", "robot done")):
+        # the person's label at the top of the panel, the robot's at the bottom: they never overlap
+        for column, label, y, va in (("human_done", "person done", 1.0, "top"), ("robot_done", "robot done", 0.0, "bottom")):
             done = _first_time(log, column)
             if done is not None:
                 ax.axvline(done, color="#555555", linestyle=":", linewidth=1.0)
                 if ax is axes[0]:
-                    ax.annotate(label, (done, 1.0), xycoords=("data", "axes fraction"), xytext=(2, 2),
+                    ax.annotate(label, (done, y), xycoords=("data", "axes fraction"), xytext=(-2, 0),
                                 textcoords="offset points", fontsize=7, color="#555555", rotation=90,
-                                va="top", ha="left")
+                                va=va, ha="right")
         ax.grid(axis="x", color="#dddddd", linewidth=0.6)
     axes[-1].set_xlabel("trial time (s)")
     axes[-1].set_xlim(0.0, float(t_s[-1]))

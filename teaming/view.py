@@ -24,7 +24,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -56,6 +56,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number >= 0")
     return value
 
 
@@ -124,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=_seed, metavar="S", help="study seed ([study] seed)")
     parser.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
                         help="GUI: simulated seconds per wall-clock second (default 1, real time)")
-    parser.add_argument("--hold-s", type=float, default=3.0, metavar="S",
+    parser.add_argument("--hold-s", type=_non_negative_float, default=3.0, metavar="S",
                         help="GUI: keep the last state on screen this long after the trial (default 3)")
     parser.add_argument("--record", type=Path, metavar="PATH",
                         help="render headless to PATH instead of the GUI: .mp4 (ffmpeg), .gif (Pillow) "
@@ -252,7 +262,7 @@ class Pacer:
     speed: float = 1.0
     clock: Callable[[], float] = time.perf_counter
     sleep: Callable[[float], None] = time.sleep
-    _start: tuple[float, float] | None = None
+    _start: tuple[float, float] | None = field(default=None, init=False, repr=False)
 
     def wait(self, t_s: float) -> float:
         """Sleep until the wall clock reaches simulated time ``t_s``; return the seconds slept."""
@@ -333,6 +343,14 @@ class GuiViewer:
         self.threshold_m, self.title, self.hold_s = threshold_m, title, max(0.0, hold_s)
         self.pacer = pacer or Pacer(speed)
         self.overlay: Any = None
+        self.played: tuple[float, float, float, float] | None = None  # first / last (wall s, trial s)
+
+    def achieved_speed(self) -> float:
+        """Trial seconds shown per wall-clock second from the first tick to the last (nan before two)."""
+        if self.played is None or self.played[2] <= self.played[0]:
+            return float("nan")
+        wall0, t0, wall1, t1 = self.played
+        return (t1 - t0) / (wall1 - wall0)
 
     def _open(self, client: int) -> None:
         import pybullet
@@ -341,6 +359,8 @@ class GuiViewer:
         from teaming.sim.render import place_gui_camera
 
         pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=client)
+        # Shadows double the GUI's rendering, and every debug call waits for a rendered frame.
+        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_SHADOWS, 0, physicsClientId=client)
         place_gui_camera(self.preset, client)
         self.overlay = GuiOverlay(client, self.title)
 
@@ -350,8 +370,14 @@ class GuiViewer:
         client = tick.world.client
         if self.overlay is None:
             self._open(client)
+            human = getattr(tick.world, "human", None)
+            if human is not None:
+                self.overlay.attach_sphere(human.body_id, human.hand_link_index, tick.hand_position)
         self.overlay.update(overlay_state(tick, self.threshold_m))
         self.pacer.wait(float(tick.t_s))
+        now = self.pacer.clock()
+        first = self.played[:2] if self.played is not None else (now, float(tick.t_s))
+        self.played = (*first, now, float(tick.t_s))
         last = _at_end(float(tick.t_s), self.end_s)
         if last or tick.task.done:
             self.overlay.flush_all()
@@ -401,23 +427,31 @@ def watch(config: Any, args: argparse.Namespace) -> str:
 
     from teaming.episode import run_trial
     from teaming.sim.render import CAMERA_PRESETS
+    from teaming.sim.world import GuiUnavailableError
 
     control_dt_s = 1.0 / float(config.episode.control_hz)
-    viewer = GuiViewer(CAMERA_PRESETS[args.camera], args.speed, end_time_s(config, args.max_seconds),
-                       control_dt_s, config.metrics.collision_threshold_m,
-                       _title(args.participant, args.condition), args.hold_s)
+    end_s = end_time_s(config, args.max_seconds)
+    viewer = GuiViewer(CAMERA_PRESETS[args.camera], args.speed, end_s, control_dt_s,
+                       config.metrics.collision_threshold_m, _title(args.participant, args.condition), args.hold_s)
+
+    def pace() -> str:
+        speed = viewer.achieved_speed()
+        return "" if math.isnan(speed) else f" (played at {speed:.2g}x real time, asked {args.speed:g}x)"
+
     try:
         result = run_trial(config, args.participant, args.condition, on_tick=viewer, gui=True)
     except StopTrial:
-        return f"stopped at {args.max_seconds:g} s of trial"
+        return f"stopped at {end_s:g} s of trial" + pace()
+    except GuiUnavailableError as exc:
+        raise UserError(str(exc)) from None
     except pybullet.error as exc:
         if viewer.overlay is None:
             raise UserError(f"cannot open the PyBullet GUI: {exc}") from None
-        return "the GUI window was closed"
+        return "the GUI window was closed" + pace()
     metrics = result.metrics
     return (f"trial done: total {metrics['total_duration_s']:.1f} s, min distance "
             f"{metrics['min_distance_m']:.3f} m, {metrics['collision_pct']:.2f}% in collision, "
-            f"idle {metrics['idle_s']:.2f} s")
+            f"idle {metrics['idle_s']:.2f} s" + pace())
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -311,6 +311,7 @@ class DebugCalls:
         self.texts: dict[int, str] = {}
         self.created = 0
         self.text_calls = 0
+        self.line_calls = 0
 
     def _id(self, replace: int) -> int:
         if replace >= 0:
@@ -319,7 +320,8 @@ class DebugCalls:
         self.next_id += 1
         return self.next_id
 
-    def addUserDebugLine(self, start, end, colour, lineWidth, replaceItemUniqueId, physicsClientId):
+    def addUserDebugLine(self, start, end, colour, lineWidth, replaceItemUniqueId, physicsClientId, **parent):
+        self.line_calls += 1
         item = self._id(replaceItemUniqueId)
         self.lines[item] = (tuple(start), tuple(end), tuple(colour))
         return item
@@ -336,20 +338,23 @@ def test_gui_overlay_reuses_its_items_and_rations_text_updates(monkeypatch) -> N
 
     calls = DebugCalls()
     monkeypatch.setattr(overlay, "pybullet", calls)
-    gui = overlay.GuiOverlay(client=0, title="participant 0, policy", texts_per_update=1)
+    gui = overlay.GuiOverlay(client=0, title="participant 0, policy", text_every=2)
     gui.update(state(t_s=0.02))
     n_lines = len(calls.lines)
     assert n_lines == 4 * 2 + 4 + 3 * overlay.GuiOverlay.SPHERE_SEGMENTS  # tracks, bars, goal, sphere
-    assert calls.text_calls == 1  # one text per update, the others wait
-    per_update = []
+    assert calls.text_calls == 1  # one text, the others wait
+    per_update, line_calls = [], []
     for i in range(40):
-        before = calls.text_calls
-        gui.update(state(t_s=0.02 * (i + 2), distance_m=0.05))
+        before, lines_before = calls.text_calls, calls.line_calls
+        gui.update(state(t_s=0.02 * (i + 2), distance_m=0.05, hand_position=np.array([1.3, 0.001 * i, 0.9])))
         per_update.append(calls.text_calls - before)
+        line_calls.append(calls.line_calls - lines_before)
     assert len(calls.lines) == n_lines and calls.created == gui.n_items  # replaced in place, none leaked
-    assert max(per_update) == 1
+    assert per_update[:18] == [0, 1] * 9 and max(per_update) == 1  # one text every second update
     # 10 texts (4 beliefs, 4 box labels, title, caption) once, then the caption when t passes 0.5 s
     assert calls.text_calls == 11
+    # only the sphere moves (1 mm a tick): it alone is redrawn, its colour changed on the first
+    assert set(line_calls) == {3 * overlay.GuiOverlay.SPHERE_SEGMENTS}
     gui.flush_all()
     texts = set(calls.texts.values())
     assert {"10%", "60%", "20%", "participant 0, policy"} <= texts and "box 0" in texts
@@ -442,3 +447,101 @@ def test_a_missing_video_extra_names_the_install(tmp_path: Path, monkeypatch, ca
     assert main(record_args(tmp_path / "t.mp4")) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and 'pip install ".[video]"' in err[0] and "imageio-ffmpeg" in err[0]
+
+
+def test_a_sphere_on_the_hand_link_needs_no_redraw_until_its_colour_changes(monkeypatch) -> None:
+    import teaming.sim.overlay as overlay
+
+    calls = DebugCalls()
+    monkeypatch.setattr(overlay, "pybullet", calls)
+    gui = overlay.GuiOverlay(client=0)
+    gui.hand_anchor = (7, 3, np.zeros(3))
+    gui.update(state(distance_m=0.3))
+    counts = []
+    for i, distance in enumerate((0.3, 0.2, 0.05, 0.05, 0.3)):
+        before = calls.line_calls
+        gui.update(state(distance_m=distance, hand_position=np.array([1.3, 0.01 * i, 0.9])))
+        counts.append(calls.line_calls - before)
+    n = 3 * overlay.GuiOverlay.SPHERE_SEGMENTS
+    assert counts == [0, 0, n, 0, n]  # redrawn when it turns red and when it turns green again
+
+
+def test_the_sphere_anchor_is_the_hand_point_in_the_links_inertial_frame() -> None:
+    from teaming.sim.overlay import GuiOverlay
+
+    cid = pybullet.connect(pybullet.DIRECT)
+    try:
+        shape = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.02, physicsClientId=cid)
+        body = pybullet.createMultiBody(
+            1.0, shape, -1, [0.3, 0.2, 1.0], linkMasses=[0.5], linkCollisionShapeIndices=[shape],
+            linkVisualShapeIndices=[-1], linkPositions=[[0.2, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
+            linkInertialFramePositions=[[0.05, 0.02, -0.01]],
+            linkInertialFrameOrientations=[pybullet.getQuaternionFromEuler([0.3, 0.1, 0.5])],
+            linkParentIndices=[0], linkJointTypes=[pybullet.JOINT_REVOLUTE], linkJointAxis=[[0, 0, 1]],
+            physicsClientId=cid)
+        pybullet.resetJointState(body, 0, 0.7, physicsClientId=cid)
+        state_ = pybullet.getLinkState(body, 0, computeForwardKinematics=1, physicsClientId=cid)
+        hand = np.array(state_[4])  # the hand point: the link frame's origin
+        gui = GuiOverlay(client=cid)
+        gui.attach_sphere(body, 0, hand)
+        _, _, local = gui.hand_anchor
+        back, _ = pybullet.multiplyTransforms(state_[0], state_[1], local.tolist(), [0, 0, 0, 1], physicsClientId=cid)
+        assert np.allclose(back, hand, atol=1e-9)
+        assert np.linalg.norm(local) > 0.01  # the inertial frame really is offset
+    finally:
+        pybullet.disconnect(cid)
+
+
+def test_recording_does_not_change_the_trial(tmp_path: Path) -> None:
+    from teaming.config import load_experiment
+    from teaming.episode import run_trial
+
+    config = load_experiment(None, {"episode": {"time_limit_s": 0.6}})
+    plain = run_trial(config, 1, "policy")
+    writer = VideoWriter(tmp_path / "r.gif", 25.0, 64, 48)
+    recorder = Recorder(writer, Camera(CAMERA_PRESETS["side"], 64, 48), 25.0, 10.0, 0.02, 0.08)
+    recorded = run_trial(config, 1, "policy", on_tick=recorder)
+    assert writer.n_frames == 15
+    assert recorded.log.equals(plain.log)
+
+
+def test_a_results_folder_gives_the_config(tmp_path: Path) -> None:
+    import json
+
+    from teaming.config import experiment_to_dict, load_experiment
+    from teaming.view import load_config
+
+    config = load_experiment(None, {"study": {"participants": 2, "seed": 7}})
+    (tmp_path / "manifest.json").write_text(json.dumps({"config": experiment_to_dict(config)}))
+    assert load_config(tmp_path, None) == config
+    assert load_config(tmp_path, 9).study.seed == 9
+    result = run_view(str(tmp_path), "-p", "5", "-c", "policy", "--record", str(tmp_path / "t.png"))
+    assert_one_line_error(result, "expected an index from 0 to 1")  # the folder's 2 participants
+
+
+def test_gui_viewer_paces_holds_and_stops(client, monkeypatch) -> None:
+    from teaming.view import GuiViewer
+
+    calls = DebugCalls()
+    for name in ("addUserDebugLine", "addUserDebugText"):
+        monkeypatch.setattr(pybullet, name, getattr(calls, name))
+    for name in ("configureDebugVisualizer", "resetDebugVisualizerCamera"):
+        monkeypatch.setattr(pybullet, name, lambda *a, **k: None)
+    now = [0.0]
+    slept = []
+
+    def sleep(s: float) -> None:
+        slept.append(s)
+        now[0] += s
+
+    viewer = GuiViewer(CAMERA_PRESETS["side"], 2.0, end_s=0.5, control_dt_s=0.02, threshold_m=0.08, hold_s=3.0,
+                       pacer=Pacer(2.0, clock=lambda: now[0], sleep=sleep))
+    ticks = 0
+    with pytest.raises(StopTrial):
+        for tick in scripted_ticks(client, 1000):
+            ticks += 1
+            viewer(tick)
+    assert ticks == 25
+    assert slept[-1] == 3.0 and sum(slept[:-1]) == pytest.approx(24 * 0.01)  # 2x real time, then the hold
+    assert viewer.achieved_speed() == pytest.approx(2.0)
+    assert calls.created == viewer.overlay.n_items > 0

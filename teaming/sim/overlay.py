@@ -137,30 +137,44 @@ def sphere_wireframe(centre: NDArray[np.float64], radius_m: float, segments: int
 class GuiOverlay:
     """The overlay as debug items in a PyBullet GUI (client ``client``), updated in place.
 
-    Lines are replaced in place every update (cheap); text items cost about a
-    rendered frame each in the GUI, so at most ``texts_per_update`` changed texts
-    are redrawn per update, the rest on later ones.
+    Every debug call waits for the GUI's thread, and a text item costs about a
+    rendered frame, so: lines are redrawn only when they moved, the collision
+    sphere can hang on the hand link (:meth:`attach_sphere`) and then needs no
+    redraw but for its colour, and one changed text is redrawn every
+    ``text_every`` updates, the others on later ones (beliefs shown in whole percent,
+    the caption's time in half seconds).
     """
 
     SPHERE_SEGMENTS = 12
 
-    def __init__(self, client: int, title: str = "", texts_per_update: int = 1):
+    def __init__(self, client: int, title: str = "", text_every: int = 3):
+        if text_every < 1:
+            raise ValueError(f"GuiOverlay.text_every = {text_every!r}: expected a whole number >= 1")
         self.client = client
         self.title = title
-        self.texts_per_update = texts_per_update
+        self.text_every = text_every
+        self._updates = 0
         self._lines: dict[Any, int] = {}
+        self._drawn: dict[Any, tuple[Any, ...]] = {}
+        self.hand_anchor: tuple[int, int, NDArray[np.float64]] | None = None
         self._texts: dict[Any, int] = {}
         self._shown_text: dict[Any, str] = {}
         self._pending_text: dict[Any, tuple[str, NDArray[np.float64], str, float]] = {}
 
     def _line(self, key: Any, start: NDArray[np.float64], end: NDArray[np.float64], colour: str,
-              width: float) -> None:
+              width: float, parent: tuple[int, int] | None = None) -> None:
+        # Every GUI call waits for the viewer's thread: redraw only what moved (to the millimetre).
+        drawn = (tuple(np.round(start, 3)), tuple(np.round(end, 3)), colour, width, parent)
+        if self._drawn.get(key) == drawn:
+            return
         replace = self._lines.get(key, -1)
+        extra = {} if parent is None else {"parentObjectUniqueId": parent[0], "parentLinkIndex": parent[1]}
         item = pybullet.addUserDebugLine(list(map(float, start)), list(map(float, end)), rgb(colour),
                                          lineWidth=width, replaceItemUniqueId=replace,
-                                         physicsClientId=self.client)
+                                         physicsClientId=self.client, **extra)
         if replace < 0:
             self._lines[key] = item
+        self._drawn[key] = drawn
 
     def _text(self, key: Any, text: str, position: NDArray[np.float64], colour: str = "#000000",
               size: float = 1.2) -> None:
@@ -174,7 +188,9 @@ class GuiOverlay:
         self._flush_texts(len(self._pending_text))
 
     def _flush_texts(self, limit: int | None = None) -> None:
-        for key in list(self._pending_text)[: self.texts_per_update if limit is None else limit]:
+        if limit is None:
+            limit = 1 if self._updates % self.text_every == 0 else 0
+        for key in list(self._pending_text)[:limit]:
             text, position, colour, size = self._pending_text.pop(key)
             replace = self._texts.get(key, -1)
             item = pybullet.addUserDebugText(text, list(map(float, position)), rgb(colour), textSize=size,
@@ -182,6 +198,17 @@ class GuiOverlay:
             if replace < 0:
                 self._texts[key] = item
             self._shown_text[key] = text
+
+    def attach_sphere(self, body_id: int, link_index: int, hand_position: NDArray[np.float64]) -> None:
+        """Draw the collision sphere in the frame of link ``link_index`` of ``body_id`` (the hand),
+        centred on ``hand_position`` (3,), world frame, where the hand is now; the GUI then
+        moves it with the hand and only a change of colour costs calls."""
+        state = pybullet.getLinkState(body_id, link_index, computeForwardKinematics=1, physicsClientId=self.client)
+        # Debug items hang on the link's inertial frame (getLinkState's first pose).
+        inverse = pybullet.invertTransform(state[0], state[1], physicsClientId=self.client)
+        local, _ = pybullet.multiplyTransforms(inverse[0], inverse[1], list(map(float, hand_position)),
+                                               [0.0, 0.0, 0.0, 1.0], physicsClientId=self.client)
+        self.hand_anchor = (body_id, link_index, np.asarray(local, dtype=float))
 
     @staticmethod
     def label_position(state: OverlayState, k: int) -> NDArray[np.float64]:
@@ -208,15 +235,21 @@ class GuiOverlay:
             else:
                 self._line(("goal", i), outline[i], outline[(i + 1) % 4], GOAL_COLOUR, 4.0)
         colour = COLLISION_COLOUR if state.in_collision else SAFE_COLOUR
-        for i, (a, b) in enumerate(sphere_wireframe(state.hand_position, state.threshold_m, self.SPHERE_SEGMENTS)):
-            self._line(("sphere", i), a, b, colour, 3.0 if state.in_collision else 1.5)
+        if self.hand_anchor is None:
+            centre, parent = state.hand_position, None
+        else:  # drawn in the hand link's frame, the sphere moves with the hand by itself
+            body, link, centre = self.hand_anchor
+            parent = (body, link)
+        for i, (a, b) in enumerate(sphere_wireframe(centre, state.threshold_m, self.SPHERE_SEGMENTS)):
+            self._line(("sphere", i), a, b, colour, 3.0 if state.in_collision else 1.5, parent)
         centre = state.box_top_centres.mean(axis=0)
         if self.title:
-            self._text("title", self.title, centre + np.array([0.0, 0.0, 0.52]), "#000000", 1.3)
+            self._text("title", self.title, centre + np.array([0.0, 0.0, 0.62]), "#000000", 1.3)
         # The caption's time is shown to 0.5 s so that it does not take every text update.
         coarse = OverlayState(**{**state.__dict__, "t_s": math.floor(2 * state.t_s) / 2})
-        self._text("caption", caption(coarse), centre + np.array([0.0, 0.0, 0.46]), "#000000", 1.2)
+        self._text("caption", caption(coarse), centre + np.array([0.0, 0.0, 0.50]), "#000000", 1.2)
         self._flush_texts()
+        self._updates += 1
 
     @property
     def n_items(self) -> int:

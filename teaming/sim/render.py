@@ -35,6 +35,9 @@ class CameraPreset:
     """Vertical field of view."""
     near_m: float = 0.05
     far_m: float = 10.0
+    gui_distance_m: float | None = None
+    """Distance of the GUI's camera (None: ``distance_m``). The GUI's own lens is wider
+    (90 degrees vertically), so it stands nearer to frame the scene alike."""
 
     def __post_init__(self) -> None:
         if len(self.target_m) != 3 or not all(math.isfinite(v) for v in self.target_m):
@@ -47,6 +50,8 @@ class CameraPreset:
             raise ValueError(f"CameraPreset.yaw_deg = {self.yaw_deg!r}: expected a finite angle in degrees")
         if not (math.isfinite(self.fov_deg) and 0.0 < self.fov_deg < 180.0):
             raise ValueError(f"CameraPreset.fov_deg = {self.fov_deg!r}: expected an angle in (0, 180) degrees")
+        if self.gui_distance_m is not None and not (math.isfinite(self.gui_distance_m) and self.gui_distance_m > 0):
+            raise ValueError(f"CameraPreset.gui_distance_m = {self.gui_distance_m!r}: expected a length > 0 m or None")
         if not (0.0 < self.near_m < self.far_m):
             raise ValueError(f"CameraPreset.near_m = {self.near_m!r}, far_m = {self.far_m!r}: "
                              "expected 0 < near_m < far_m")
@@ -56,10 +61,14 @@ class CameraPreset:
 # robot's left, z up; the table top (z 0.735 m) is centred at x 1.0 m; the boxes'
 # tops are at z 0.815 m; the person sits beyond x 1.37 m.
 CAMERA_PRESETS: dict[str, CameraPreset] = {
-    "side": CameraPreset(target_m=(0.95, 0.0, 0.85), distance_m=2.3, yaw_deg=-25.0, pitch_deg=-28.0),
-    "person": CameraPreset(target_m=(0.7, 0.0, 0.9), distance_m=1.7, yaw_deg=90.0, pitch_deg=-30.0),
-    "robot": CameraPreset(target_m=(1.1, 0.0, 0.8), distance_m=1.5, yaw_deg=-90.0, pitch_deg=-35.0),
-    "top": CameraPreset(target_m=(1.0, 0.0, 0.8), distance_m=2.0, yaw_deg=-90.0, pitch_deg=-89.0),
+    "side": CameraPreset(target_m=(0.95, 0.0, 0.85), distance_m=2.3, yaw_deg=-25.0, pitch_deg=-28.0,
+                         gui_distance_m=1.6),
+    "person": CameraPreset(target_m=(0.7, 0.0, 0.9), distance_m=1.7, yaw_deg=90.0, pitch_deg=-30.0,
+                           gui_distance_m=1.3),
+    "robot": CameraPreset(target_m=(1.1, 0.0, 0.8), distance_m=1.5, yaw_deg=-90.0, pitch_deg=-35.0,
+                          gui_distance_m=1.2),
+    "top": CameraPreset(target_m=(1.0, 0.0, 0.8), distance_m=2.0, yaw_deg=-90.0, pitch_deg=-89.0,
+                        gui_distance_m=1.4),
 }
 """Named cameras: "side" (default, the robot's right front, sees robot, boxes and person),
 "person" (over the person's shoulder), "robot" (over HERB's shoulders), "top" (from above)."""
@@ -133,15 +142,12 @@ class Camera:
 
 
 def place_gui_camera(preset: CameraPreset, client: int) -> None:
-    """Point the GUI camera of PyBullet client ``client`` like ``preset`` (the window sets the size).
+    """Point the GUI camera of PyBullet client ``client`` like ``preset``, from ``gui_distance_m``.
 
-    The GUI has its own field of view (90 degrees vertically in PyBullet 3.2), so the
-    camera moves closer or further to frame the same scene as the preset's frames.
+    The GUI keeps its own lens and window size; the mouse moves the camera afterwards.
     """
-    projection = pybullet.getDebugVisualizerCamera(physicsClientId=client)[3]
-    focal = float(projection[5]) if projection and len(projection) == 16 else 0.0  # 1 / tan(fov / 2)
-    scale = focal * math.tan(math.radians(preset.fov_deg) / 2.0) if focal > 0 else 1.0
-    pybullet.resetDebugVisualizerCamera(cameraDistance=preset.distance_m * scale, cameraYaw=preset.yaw_deg,
+    distance_m = preset.distance_m if preset.gui_distance_m is None else preset.gui_distance_m
+    pybullet.resetDebugVisualizerCamera(cameraDistance=distance_m, cameraYaw=preset.yaw_deg,
                                         cameraPitch=preset.pitch_deg, cameraTargetPosition=list(preset.target_m),
                                         physicsClientId=client)
 

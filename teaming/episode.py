@@ -199,14 +199,12 @@ class Trial:
         # 2. what the robot sees
         tracked = self.tracker.observe(t, hand)
         # 3. the participant decides from the true world
-        right, left = world.robot.right, world.robot.left
-        tool, tool_v = right.tool_position(), right.tool_velocity()
-        left_tool, left_v = left.tool_position(), left.tool_velocity()
+        tool_positions, tool_velocities = world.robot.tool_states()   # rows: right, left
+        tool, tool_v, left_tool = tool_positions[0].copy(), tool_velocities[0].copy(), tool_positions[1].copy()
         stamped, tied = task.stamped.copy(), task.tied.copy()
         decision = self.participant.decide(ParticipantView(
             t_s=t, dt_s=self.dt_s, hand_position=hand,
-            robot_tool_positions=np.stack([tool, left_tool]),
-            robot_tool_velocities=np.stack([tool_v, left_v]),
+            robot_tool_positions=tool_positions, robot_tool_velocities=tool_velocities,
             box_top_centres=world.box_top_centres, tied=tied, stamped=stamped,
             robot_done=task.robot_done))
         self._hand_target = np.asarray(decision.hand_target, dtype=float)
@@ -227,9 +225,16 @@ class Trial:
         distance = self.proximity.hand_to_end_effectors()
         clearance = self.proximity.min_clearance()
         row = log.n
-        log.floats[row] = (t, *hand, *tracked.position, *tool, *left_tool, distance.distance_m,
-                           clearance.distance_m, np.linalg.norm(hand - self._previous_hand) / self.dt_s,
-                           np.linalg.norm(tool_v))
+        floats = log.floats[row]
+        floats[0] = t
+        floats[1:4] = hand
+        floats[4:7] = tracked.position
+        floats[7:10] = tool
+        floats[10:13] = left_tool
+        step = hand - self._previous_hand
+        # math.sqrt(v.dot(v)) is what np.linalg.norm computes for a vector, without its overhead
+        floats[13:] = (distance.distance_m, clearance.distance_m,
+                       math.sqrt(step.dot(step)) / self.dt_s, math.sqrt(tool_v.dot(tool_v)))
         if command.belief is not None:
             log.belief[row] = command.belief
         log.ints[row] = (_box_or_minus_one(decision.goal_box), _box_or_minus_one(decision.tying_box),

@@ -514,3 +514,17 @@ def test_missing_mesh_file_is_refused(fresh, tmp_path: Path):
     robot = make_body(fresh, "box", (0.1, 0.1, 0.1))
     with pytest.raises(FileNotFoundError, match="absent.obj"):
         Proximity(fresh, arm, [1], robot, [-1], mesh_dirs=[tmp_path / "elsewhere"])
+
+
+def test_batched_rotation_matrices_equal_pybullets_exactly():
+    """The batched quaternion->matrix conversion is Bullet's own arithmetic (seeded quaternions)."""
+    import pybullet
+
+    from teaming.sim.proximity import rotation_matrices
+
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(500, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    ours = rotation_matrices(q)
+    theirs = np.array([np.reshape(pybullet.getMatrixFromQuaternion(x), (3, 3)) for x in q])
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-15)

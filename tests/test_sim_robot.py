@@ -377,3 +377,16 @@ def test_largest_fraction_is_the_most_of_a_step_that_fits(base_fraction, step):
 def test_bad_robot_config_is_refused_naming_the_field(field, value):
     with pytest.raises(ValueError, match=rf"^RobotConfig\.{field} = "):
         dataclasses.replace(RobotConfig(), **{field: value})
+
+
+def test_quaternion_z_axis_equals_pybullets_third_column():
+    """The tool axis shortcut is the third column of Bullet's rotation matrix (seeded quaternions)."""
+    import pybullet
+
+    from teaming.sim.robot import quaternion_z_axis
+
+    rng = np.random.default_rng(11)
+    for q in rng.normal(size=(300, 4)):
+        q = q / np.linalg.norm(q)
+        expected = np.reshape(pybullet.getMatrixFromQuaternion(q), (3, 3))[:, 2]
+        np.testing.assert_allclose(quaternion_z_axis(q), expected, rtol=0, atol=1e-15)

@@ -99,7 +99,8 @@ def lean_for(config: HumanBodyConfig, hand_target: ArrayLike) -> tuple[float, ND
     upright = np.asarray(config.shoulder_position_m, dtype=float)
     offset = target - upright
     horizontal = math.hypot(offset[0], offset[1])
-    if np.linalg.norm(offset) <= config.comfortable_reach_m or horizontal < 1e-9:
+    # math.sqrt(v.dot(v)) is np.linalg.norm(v) for a vector, without its overhead (this runs every tick)
+    if math.sqrt(offset.dot(offset)) <= config.comfortable_reach_m or horizontal < 1e-9:
         return 0.0, np.array([1.0, 0.0, 0.0])
     direction = np.array([offset[0] / horizontal, offset[1] / horizontal, 0.0])
     # Shoulder on a circle of radius L about the seat pivot: L (sin t e + cos t z).
@@ -146,6 +147,7 @@ class HumanBody:
             joints[info[1].decode()] = index
             self.link_indices[info[12].decode()] = index
         self._joints = [joints[name] for name in ARM_JOINTS]
+        self._zero_velocities = [[0.0] for _ in ARM_JOINTS]
         self.hand_link_index = self.link_indices[HAND_LINK]
         self.hand_link_indices = [self.hand_link_index]
         for link in self.link_indices.values():
@@ -156,6 +158,12 @@ class HumanBody:
                                            targetVelocities=[0.0] * 4, forces=[1000.0] * 4,
                                            physicsClientId=client)
         self._upright = pybullet.getQuaternionFromEuler([0.0, 0.0, _UPRIGHT_YAW_RAD], physicsClientId=client)
+        # The upright trunk (lean 0, the direction lean_for then gives), computed once: most ticks use it.
+        self._upright_shoulder = _shoulder_at(config, 0.0, np.array([1.0, 0.0, 0.0]))
+        self._upright_shoulder.setflags(write=False)
+        self._upright_torso = np.array(pybullet.getMatrixFromQuaternion(
+            self._upright, physicsClientId=client)).reshape(3, 3)
+        self._upright_torso.setflags(write=False)
         self.rest_hand_position = np.asarray(config.rest_hand_position_m, dtype=float)
         self.set_hand_position(self.rest_hand_position)
 
@@ -165,20 +173,21 @@ class HumanBody:
         then the point the stretched arm reaches toward it."""
         target = np.asarray(p, dtype=float)
         angle, direction = lean_for(self.config, target)
-        shoulder = _shoulder_at(self.config, angle, direction)
         if angle > 0.0:
+            shoulder = _shoulder_at(self.config, angle, direction)
             axis = [-direction[1], direction[0], 0.0]     # z x direction: tilt toward the target
             lean = pybullet.getQuaternionFromAxisAngle(axis, angle, physicsClientId=self.client)
             orientation = pybullet.multiplyTransforms([0, 0, 0], lean, [0, 0, 0], self._upright,
                                                       physicsClientId=self.client)[1]
-        else:
-            orientation = self._upright
-        torso = np.array(pybullet.getMatrixFromQuaternion(orientation, physicsClientId=self.client)).reshape(3, 3)
+            torso = np.array(pybullet.getMatrixFromQuaternion(orientation,
+                                                              physicsClientId=self.client)).reshape(3, 3)
+        else:  # upright: at lean 0 the shoulder and trunk do not depend on the direction
+            shoulder, orientation, torso = self._upright_shoulder, self._upright, self._upright_torso
         pybullet.resetBasePositionAndOrientation(self.body_id, shoulder.tolist(), orientation,
                                                  physicsClientId=self.client)
         angles, hand = arm_joint_positions(torso, shoulder, target)
-        for joint, value in zip(self._joints, angles):
-            pybullet.resetJointState(self.body_id, joint, value, 0.0, physicsClientId=self.client)
+        pybullet.resetJointStatesMultiDof(self.body_id, self._joints, [[value] for value in angles],
+                                          targetVelocities=self._zero_velocities, physicsClientId=self.client)
         return hand
 
     def hand_position(self) -> NDArray[np.float64]:

@@ -310,6 +310,30 @@ def _link_column_table(
     return table, link_row * width + slot
 
 
+# Bullet's btMatrix3x3::setRotation, entry by entry (row-major): the products below are
+# p[a, b] = q_a * (2 q_b / |q|^2) for a in (x, y, z, w), b in (x, y, z), flattened a * 3 + b;
+# entry = 1 - (first + second) on the diagonal, first + sign * second off it.
+_FIRST = np.array([4, 1, 2, 1, 0, 5, 2, 5, 0])     # yy, xy, xz, xy, xx, yz, xz, yz, xx
+_SECOND = np.array([8, 11, 10, 11, 8, 9, 10, 9, 4])  # zz, wz, wy, wz, zz, wx, wy, wx, yy
+_SIGN = np.array([1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0])
+_DIAGONAL = np.array([0, 4, 8])
+
+
+def rotation_matrices(quaternions_xyzw: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrices (n, 3, 3) of quaternions (n, 4), x y z w (need not be unit).
+
+    The arithmetic of ``pybullet.getMatrixFromQuaternion`` (Bullet's btMatrix3x3::setRotation),
+    vectorised: the same numbers to the last bit, without a PyBullet call per link.
+    """
+    q = np.asarray(quaternions_xyzw, dtype=np.float64)
+    squares = q * q
+    scale = 2.0 / (squares[:, 0] + squares[:, 1] + squares[:, 2] + squares[:, 3])
+    products = (q[:, :, None] * (q[:, None, :3] * scale[:, None, None])).reshape(len(q), 12)
+    entries = products[:, _FIRST] + products[:, _SECOND] * _SIGN
+    entries[:, _DIAGONAL] = 1.0 - entries[:, _DIAGONAL]
+    return entries.reshape(len(q), 3, 3)
+
+
 def _signed_distance(human_object: Any, robot_object: Any) -> tuple[float, list[NDArray[np.float64]]]:
     """Signed distance (m) of two placed fcl objects and their nearest points [human, robot] (world)."""
     result = fcl.DistanceResult()
@@ -438,17 +462,13 @@ class Proximity:
         human, robot = self._human, self._robot
         poses = human.link_poses() + robot.link_poses()
         n_links = len(poses)
-        # flat iterators into numpy: building arrays from nested tuples costs more than the maths
-        positions = np.fromiter(chain.from_iterable(pose[0] for pose in poses), np.float64, 3 * n_links)
-        rotations = np.fromiter(
-            chain.from_iterable(
-                pybullet.getMatrixFromQuaternion(pose[1], physicsClientId=self.client) for pose in poses
-            ),
-            np.float64, 9 * n_links,
-        )
+        # a flat iterator into numpy: building arrays from nested tuples costs more than the maths
+        pose_rows = np.fromiter(
+            chain.from_iterable(pose[0] + pose[1] for pose in poses), np.float64, 7 * n_links
+        ).reshape(n_links, 7)  # position (3), quaternion xyzw (4)
         transforms = self._link_transforms  # (n_links, 3, 4): [rotation | position]
-        transforms[:, :, :3] = rotations.reshape(n_links, 3, 3)
-        transforms[:, :, 3] = positions.reshape(n_links, 3)
+        transforms[:, :, :3] = rotation_matrices(pose_rows[:, 3:])
+        transforms[:, :, 3] = pose_rows[:, :3]
         placed = (transforms @ self._link_columns).transpose(0, 2, 1).reshape(-1, 3)[self._placed_index]
         human.place(placed[: self._n_human_columns])
         robot.place(placed[self._n_human_columns:])

@@ -10,9 +10,10 @@ positions and velocity limits) is the one source that ``tools/make_urdf.py`` wri
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pybullet
@@ -243,8 +244,7 @@ def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotCo
     control posture, and out of a zone near each joint limit (where the braking bounds
     would otherwise stop the whole arm)."""
     q = np.asarray(joint_positions_rad, dtype=float)
-    lower = WAM_JOINT_LIMITS_RAD[:, 0] + config.joint_limit_margin_rad
-    upper = WAM_JOINT_LIMITS_RAD[:, 1] - config.joint_limit_margin_rad
+    lower, upper = _margin_limits_rad(config.joint_limit_margin_rad)
     push = np.maximum(0.0, _LIMIT_ZONE_RAD - (q - lower)) - np.maximum(0.0, _LIMIT_ZONE_RAD - (upper - q))
     return config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q) + _LIMIT_PUSH_PER_S * push
 
@@ -319,13 +319,12 @@ def joint_velocity_bounds(
     one period late) before ``lower_rad``/``upper_rad``. Always ``low <= 0 <= high``.
     """
     step = acceleration_rad_s2 * dt_s
-
-    def brake(distance: NDArray[np.float64]) -> NDArray[np.float64]:
-        distance = np.maximum(distance, 0.0)
-        return np.minimum(np.sqrt(step * step / 4 + 2 * acceleration_rad_s2 * distance) - step / 2,
-                          distance / dt_s)
-
-    return -np.minimum(speed_rad_s, brake(q_rad - lower_rad)), np.minimum(speed_rad_s, brake(upper_rad - q_rad))
+    # Both sides at once, row 0 toward the lower limits, row 1 the upper (one ufunc per step).
+    distance = np.maximum(np.stack((q_rad - lower_rad, upper_rad - q_rad)), 0.0)
+    brake = np.minimum(np.sqrt(step * step / 4 + 2 * acceleration_rad_s2 * distance) - step / 2,
+                       distance / dt_s)
+    bounds = np.minimum(speed_rad_s, brake)
+    return -bounds[0], bounds[1]
 
 
 def limit_acceleration(
@@ -338,11 +337,12 @@ def limit_acceleration(
     toward the new command, keeping its path); the posture part, ``null_change_rad_s`` (n,),
     gets what room is left, scaled the same way.
     """
-    step = np.full_like(task_change_rad_s, max_change_rad_s)
-    task = largest_fraction(np.zeros_like(task_change_rad_s), task_change_rad_s, -step, step)
+    # Bounds as scalars (they broadcast): every joint has the same one.
+    task = largest_fraction(0.0, task_change_rad_s, -max_change_rad_s, max_change_rad_s)
     if task < 1.0:
         return task_change_rad_s * task
-    return task_change_rad_s + null_change_rad_s * largest_fraction(task_change_rad_s, null_change_rad_s, -step, step)
+    return task_change_rad_s + null_change_rad_s * largest_fraction(
+        task_change_rad_s, null_change_rad_s, -max_change_rad_s, max_change_rad_s)
 
 
 def damped_inverse_and_null_space(
@@ -355,13 +355,46 @@ def damped_inverse_and_null_space(
     u, sigma, vt = np.linalg.svd(jacobian, full_matrices=False)
     inverse = (vt.T * (sigma / (sigma * sigma + damping * damping))) @ u.T
     rows = vt[sigma > 1e-9]
-    return inverse, np.eye(jacobian.shape[1]) - rows.T @ rows
+    return inverse, _identity(jacobian.shape[1]) - rows.T @ rows
+
+
+@functools.lru_cache(maxsize=8)
+def _identity(n: int) -> NDArray[np.float64]:
+    """The (n, n) identity, read-only, made once per size (this runs every control period)."""
+    identity = np.eye(n)
+    identity.setflags(write=False)
+    return identity
+
+
+@functools.lru_cache(maxsize=8)
+def _margin_limits_rad(margin_rad: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(lower, upper)`` joint limits (7,) rad ``margin_rad`` inside the WAM's, read-only, made once."""
+    lower = WAM_JOINT_LIMITS_RAD[:, 0] + margin_rad
+    upper = WAM_JOINT_LIMITS_RAD[:, 1] - margin_rad
+    lower.setflags(write=False)
+    upper.setflags(write=False)
+    return lower, upper
+
+
+@functools.lru_cache(maxsize=8)
+def _speed_limits_rad_s(speeds: tuple[float, ...]) -> NDArray[np.float64]:
+    """``speeds`` as a read-only array, made once per tuple."""
+    array = np.asarray(speeds, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+def _clip(x: NDArray[np.float64], low: Any, high: Any) -> NDArray[np.float64]:
+    """``np.clip(x, low, high)`` for bounds with ``low <= high`` (two ufuncs: np.clip's wrapper
+    costs more than the clipping of seven numbers)."""
+    return np.minimum(np.maximum(x, low), high)
 
 
 def largest_fraction(base: NDArray[np.float64], step: NDArray[np.float64], low: NDArray[np.float64],
                      high: NDArray[np.float64]) -> float:
-    """The largest s in [0, 1] with ``low <= base + s * step <= high`` (all (n,), ``base``
-    inside the bounds): how much of ``step`` fits, the same fraction for every joint."""
+    """The largest s in [0, 1] with ``low <= base + s * step <= high`` (``step`` (n,), the others
+    (n,) or scalars, ``base`` inside the bounds): how much of ``step`` fits, the same fraction
+    for every joint."""
     target = base + step
     over, under = target > high, target < low
     if not (over.any() or under.any()):
@@ -369,7 +402,7 @@ def largest_fraction(base: NDArray[np.float64], step: NDArray[np.float64], low: 
     room = np.ones_like(step)
     np.divide(high - base, step, out=room, where=over)
     np.divide(low - base, step, out=room, where=under)
-    return float(np.clip(np.min(room), 0.0, 1.0))
+    return min(max(float(room.min()), 0.0), 1.0)
 
 
 def joint_velocity_command(
@@ -399,20 +432,30 @@ def joint_velocity_command(
     # Turn the axis toward -z: angular velocity gain * (axis x (0, 0, -1)), its x and y.
     gain = config.orientation_gain_per_s
     task = np.array([velocity[0], velocity[1], velocity[2], -gain * tool_axis[1], gain * tool_axis[0]])
-    margin = config.joint_limit_margin_rad
-    low, high = joint_velocity_bounds(
-        q_rad, WAM_JOINT_LIMITS_RAD[:, 0] + margin, WAM_JOINT_LIMITS_RAD[:, 1] - margin,
-        np.asarray(config.joint_speed_limits_rad_s), config.joint_acceleration_limit_rad_s2, dt_s)
+    lower, upper = _margin_limits_rad(config.joint_limit_margin_rad)
+    low, high = joint_velocity_bounds(q_rad, lower, upper, _speed_limits_rad_s(config.joint_speed_limits_rad_s),
+                                      config.joint_acceleration_limit_rad_s2, dt_s)
     inverse, null = damped_inverse_and_null_space(jacobian[:5], config.dls_damping)
     wanted = inverse @ task + null @ posture_rad_s
-    wanted = wanted * largest_fraction(np.zeros(7), wanted, low, high)
+    wanted = wanted * largest_fraction(0.0, wanted, low, high)
     change = wanted - previous_rad_s
     redundant_change = null @ change
     change = limit_acceleration(change - redundant_change, redundant_change,
                                 config.joint_acceleration_limit_rad_s2 * dt_s)
-    command = np.clip(previous_rad_s + change, low, high)
-    drift = np.clip(config.drift_gain_per_s * (reference_rad - q_rad), -_MAX_DRIFT_RAD_S, _MAX_DRIFT_RAD_S)
-    return command, np.clip(command + drift, low, high)
+    command = _clip(previous_rad_s + change, low, high)
+    drift = _clip(config.drift_gain_per_s * (reference_rad - q_rad), -_MAX_DRIFT_RAD_S, _MAX_DRIFT_RAD_S)
+    return command, _clip(command + drift, low, high)
+
+
+def quaternion_z_axis(quaternion_xyzw: tuple[float, float, float, float]) -> NDArray[np.float64]:
+    """The third column (3,) of the rotation matrix of ``quaternion_xyzw`` (x, y, z, w): where
+    the frame's z axis points. The same arithmetic as ``pybullet.getMatrixFromQuaternion``
+    (Bullet's btMatrix3x3::setRotation, which scales by 2 / |q|^2), so the same numbers to
+    the last bit, without the call and the (3, 3) matrix."""
+    x, y, z, w = quaternion_xyzw
+    s = 2.0 / (x * x + y * y + z * z + w * w)
+    xs, ys, zs = x * s, y * s, z * s
+    return np.array([x * zs + w * ys, y * zs - w * xs, 1.0 - (x * xs + y * ys)])
 
 
 # --- the arms in PyBullet ------------------------------------------------------------------------
@@ -469,7 +512,9 @@ class Arm:
 
     def tool_axis(self) -> NDArray[np.float64]:
         """The tool axis (unit, (3,)) in the world; velocity control keeps it pointing down."""
-        return self.tool_rotation()[:, 2]
+        state = pybullet.getLinkState(self.body_id, self.tool_link_index, computeForwardKinematics=1,
+                                      physicsClientId=self.client)
+        return quaternion_z_axis(state[5])
 
     def tool_rotation(self) -> NDArray[np.float64]:
         """The control point's frame in the world, (3, 3): columns plate x, approach axis, tool axis."""
@@ -503,7 +548,7 @@ class Arm:
         linear, angular = pybullet.calculateJacobian(self.body_id, self.tool_link_index, [0.0, 0.0, 0.0],
                                                      q_all, self._zeros, self._zeros,
                                                      physicsClientId=self.client)
-        jacobian = np.vstack([np.asarray(linear)[:, self._columns], np.asarray(angular)[:, self._columns]])
+        jacobian = np.array((*linear, *angular))[:, self._columns]
         command, motors = joint_velocity_command(
             jacobian, self.tool_axis(), np.asarray(v_mps, dtype=float), q, self._command, self._reference,
             posture_velocity(self.side, q, self.config), self.config, self.control_dt_s)
@@ -570,6 +615,15 @@ class Herb:
         }
         self.right, self.left = arms["right"], arms["left"]
         self.reset_to_home()
+
+    def tool_states(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(positions, velocities)`` of both control points, rows right then left, each (2, 3),
+        m and m/s, world frame: ``tool_position()`` and ``tool_velocity()`` of both arms from
+        one PyBullet query (one forward-kinematics pass instead of four)."""
+        right, left = pybullet.getLinkStates(
+            self.body_id, [self.right.tool_link_index, self.left.tool_link_index], computeLinkVelocity=1,
+            computeForwardKinematics=1, physicsClientId=self.client)
+        return np.array((right[4], left[4])), np.array((right[6], left[6]))
 
     def reset_to_home(self) -> None:
         """Both arms at home, at rest."""

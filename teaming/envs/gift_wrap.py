@@ -29,7 +29,7 @@ from teaming.human import population_config
 from teaming.metrics import MetricsConfig
 from teaming.population import PopulationConfig
 from teaming.schedulers.base import Observation, RobotCommand
-from teaming.schedulers.motion import TrajectoryFollower, plan_path
+from teaming.schedulers.motion import TrajectoryFollower, stamp_primitive
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.sim.render import CAMERA_PRESETS, DEFAULT_CAMERA, Camera
 from teaming.sim.robot import RobotConfig
@@ -284,15 +284,10 @@ class GiftWrapEnv(gym.Env):
         return int(candidates[np.argmin(distance[candidates])])
 
     def _start_stamp(self, t_s: float, tool: NDArray[np.float64], box: int) -> None:
-        # The policy scheduler's primitive (teaming/schedulers/policy.py, _start_stamp):
-        # over the box, guarded move down, settle on the top, back up, back to the approach point.
+        # The policy scheduler's primitive: guarded move down, settle, back up.
         view, m = self.trial.view, self.config.motion
-        points = np.array([tool, view.above_box[box], view.stamp_down[box], view.above_box[box],
-                           view.approach[box]])
-        speeds = np.array([m.transit_speed_mps, m.approach_speed_mps, m.approach_speed_mps,
-                           m.transit_speed_mps])
-        pauses = np.array([0.0, m.settle_s, 0.0, 0.0])
-        trajectory = plan_path(points, speeds, pauses)
+        trajectory = stamp_primitive(tool, view.approach[box], view.above_box[box],
+                                     view.stamp_down[box], m)
         self._follower = TrajectoryFollower(trajectory, t_s, m.tracking_gain_per_s)
         self._follower_deadline_s = t_s + trajectory.duration_s + PRIMITIVE_GRACE_S
         self._stamp_box = box

@@ -129,6 +129,18 @@ def stamping_action(start: NDArray[np.float64], approach: NDArray[np.float64],
     return plan_path(points[idx], speeds[seg_keep], pauses[seg_keep])
 
 
+def stamp_primitive(tool: NDArray[np.float64], approach: NDArray[np.float64],
+                    above: NDArray[np.float64], touch: NDArray[np.float64],
+                    config: MotionConfig) -> Trajectory:
+    """The stamp on arrival at a box (the policy's robot goal reached): from ``tool`` down
+    to ``above``, a guarded move to ``touch``, settle, back up to ``above``, then ``approach``."""
+    points = np.array([tool, above, touch, above, approach])
+    speeds = np.array([config.transit_speed_mps, config.approach_speed_mps,
+                       config.approach_speed_mps, config.transit_speed_mps])
+    pauses = np.array([0.0, config.settle_s, 0.0, 0.0])
+    return plan_path(points, speeds, pauses)
+
+
 def move_to(start: NDArray[np.float64], end: NDArray[np.float64], config: MotionConfig,
             via_height_m: float | None = None) -> Trajectory:
     """A transit move from ``start`` to ``end``, over ``via_height_m`` if given."""

@@ -34,7 +34,7 @@ from teaming.schedulers.motion import (
     MotionConfig,
     TrajectoryFollower,
     move_to,
-    plan_path,
+    stamp_primitive,
 )
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.schedulers.registry import register
@@ -95,12 +95,8 @@ class PolicyScheduler(Scheduler):
     # -- the primitive -----------------------------------------------------------------
     def _start_stamp(self, t: float, tool: NDArray[np.float64], k: int) -> None:
         task, m = self.task, self.motion
-        points = np.array([tool, task.above_box[k], task.stamp_down[k], task.above_box[k],
-                           task.approach[k]])
-        speeds = np.array([m.transit_speed_mps, m.approach_speed_mps, m.approach_speed_mps,
-                           m.transit_speed_mps])
-        pauses = np.array([0.0, m.settle_s, 0.0, 0.0])
-        self._follower = TrajectoryFollower(plan_path(points, speeds, pauses), t, m.tracking_gain_per_s)
+        trajectory = stamp_primitive(tool, task.approach[k], task.above_box[k], task.stamp_down[k], m)
+        self._follower = TrajectoryFollower(trajectory, t, m.tracking_gain_per_s)
         self._stamp_box, self._descending = k, True
         self.started_stamps.append((t, k))
 

@@ -53,9 +53,10 @@ class Results:
         return str(self.manifest.get("name") or self.path.name)
 
 
-def _read_manifest(path: Path) -> dict[str, Any]:
-    manifest_path = path / "manifest.json"
-    if not manifest_path.exists():
+def read_manifest(results_dir: Path) -> dict[str, Any]:
+    """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
+    manifest_path = Path(results_dir) / "manifest.json"
+    if not manifest_path.is_file():
         return {}
     try:
         manifest = json.loads(manifest_path.read_text())
@@ -104,7 +105,7 @@ def load_results(path: str | Path) -> Results:
         raise ResultsError(f"{path}: no such results folder")
     if not path.is_dir():
         raise ResultsError(f"{path}: not a folder (expected a results folder with episodes.csv)")
-    manifest = _read_manifest(path)
+    manifest = read_manifest(path)
     episodes, source = _read_episodes(path)
 
     missing = [c for c in ("participant", "condition") if c not in episodes.columns]

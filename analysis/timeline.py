@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib.util
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +31,8 @@ from matplotlib.patches import Patch  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
 from analysis import cli  # noqa: E402
-from analysis.load import ResultsError  # noqa: E402
+from analysis.load import ResultsError, read_manifest  # noqa: E402
+from teaming.arguments import participant_index  # noqa: E402
 from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
 
 PROG = "python -m analysis.timeline"
@@ -176,20 +176,6 @@ def n_boxes_of(log: pd.DataFrame) -> int:
 
 
 # --- reading a results folder ------------------------------------------------------------------
-
-
-def read_manifest(results_dir: Path) -> dict[str, Any]:
-    """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
-    path = Path(results_dir) / "manifest.json"
-    if not path.is_file():
-        return {}
-    try:
-        manifest = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ResultsError(f"{path}: not readable JSON ({error})") from None
-    if not isinstance(manifest, dict):
-        raise ResultsError(f"{path}: expected a JSON object, got {type(manifest).__name__}")
-    return manifest
 
 
 def metrics_config(manifest: dict[str, Any]) -> MetricsConfig:
@@ -395,16 +381,6 @@ def write_timeline(results_dir: Path, participant: int, condition: str, out: Pat
     return out
 
 
-def _participant(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a participant index (an integer >= 0)") from None
-    if number < 0:
-        raise argparse.ArgumentTypeError(f"{number}: expected a participant index >= 0")
-    return number
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m analysis.timeline``."""
     parser = cli.OneLineParser(prog=PROG, description=(
@@ -412,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
         "with the collision threshold, who works on which box, idle stretches shaded."))
     parser.add_argument("results_dir", metavar="RESULTS_DIR", type=Path,
                         help="a results folder written by python -m teaming.run")
-    parser.add_argument("--participant", "-p", type=_participant, required=True, metavar="P",
+    parser.add_argument("--participant", "-p", type=participant_index, required=True, metavar="P",
                         help="participant index (0-based, as in episodes.csv)")
     parser.add_argument("--condition", "-c", required=True, metavar="C", help="condition (scheduler) name")
     parser.add_argument("-o", "--output", type=Path, default=None, metavar="PNG",

@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
+from teaming.arguments import participant_index
+
 if TYPE_CHECKING:
     from teaming.sim.render import Camera, CameraPreset, VideoWriter
 
@@ -79,16 +81,6 @@ def _pixels(text: str) -> int:
     return value
 
 
-def _index(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a participant index (a whole number >= 0)") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{value}: expected a participant index >= 0")
-    return value
-
-
 def _seed(text: str) -> int:
     try:
         return int(text)
@@ -127,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("config", nargs="?", type=Path, default=None, metavar="CONFIG",
                         help="experiment TOML file, or a results folder (its manifest.json config); "
                              "default: the bundled experiments/gift_wrap.toml")
-    parser.add_argument("--participant", "-p", type=_index, required=True, metavar="P",
+    parser.add_argument("--participant", "-p", type=participant_index, required=True, metavar="P",
                         help="participant index, 0-based (below [study] participants)")
     parser.add_argument("--condition", "-c", required=True, metavar="C",
                         help="scheduler to run, a registered name such as fixed, plan or policy")

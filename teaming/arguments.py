@@ -1,0 +1,16 @@
+"""Argument types shared by the command-line tools (argparse ``type=`` callables)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def participant_index(text: str) -> int:
+    """A participant index, a whole number >= 0; argparse.ArgumentTypeError otherwise."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a participant index (a whole number >= 0)") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value}: expected a participant index >= 0")
+    return value

@@ -173,6 +173,18 @@ def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -
     blocks: list[Block] = [Heading(f"Study report: {analysis.results.name}", 1), BulletList(tuple(_header(analysis)))]
 
     blocks.append(Heading("How this study compares with the paper", 2))
+    scenario = ((analysis.results.manifest.get("config") or {}).get("study") or {}).get("scenario", "gift_wrap")
+    if scenario != "gift_wrap":
+        blocks += [
+            Paragraph(
+                f"This is a shared-control study ({scenario}): the paper's seven outcomes are teaming "
+                "outcomes and do not apply. Its teleoperation findings (policy faster and with less "
+                "joystick input than blend; in feeding, blend assisting about a third of the time; fewer "
+                "mode switches with more assistance) are set beside this simulator's in docs/validation.md."
+            ),
+            Heading("Statistics", 2), *stats_blocks(analysis),
+        ]
+        return blocks + _figure_and_config_blocks(analysis, figures, page_dir)
     teaming = set(paper.TEAMING_CONDITIONS) <= set(analysis.conditions)
     if not teaming:
         blocks.append(
@@ -201,7 +213,12 @@ def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -
         blocks.append(Table(collided, "Trials with at least one collision (the N column of the paper's subjective table)."))
 
     blocks += [Heading("Statistics", 2), *stats_blocks(analysis)]
+    return blocks + _figure_and_config_blocks(analysis, figures, page_dir)
 
+
+def _figure_and_config_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -> list[Block]:
+    """The report's last two sections: the figures and the resolved config."""
+    blocks: list[Block] = []
     blocks.append(Heading("Figures", 2))
     by_name = {p.stem: p for p in figures}
     panels = [n for n in PANELS if n in by_name]

@@ -37,6 +37,9 @@ if TYPE_CHECKING:
     from teaming.sim.world import SceneConfig
     from teaming.study import StudyConfig
     from teaming.task import TaskConfig
+    from teaming.teleop.methods import AssistConfig
+    from teaming.teleop.operator import OperatorConfig
+    from teaming.teleop.scene import TeleopConfig
 
 SECTIONS: dict[str, str] = {
     "study": "teaming.study:StudyConfig",
@@ -52,6 +55,9 @@ SECTIONS: dict[str, str] = {
     "plan": "teaming.schedulers.plan:PlanConfig",
     "metrics": "teaming.metrics:MetricsConfig",
     "episode": "teaming.episode:EpisodeConfig",
+    "teleop": "teaming.teleop.scene:TeleopConfig",
+    "operator": "teaming.teleop.operator:OperatorConfig",
+    "assist": "teaming.teleop.methods:AssistConfig",
 }
 """TOML section -> "module:ClassName" of its dataclass, imported only when needed."""
 
@@ -101,6 +107,9 @@ class ExperimentConfig:
     plan: PlanConfig = _section_field("plan")
     metrics: MetricsConfig = _section_field("metrics")
     episode: EpisodeConfig = _section_field("episode")
+    teleop: TeleopConfig = _section_field("teleop")
+    operator: OperatorConfig = _section_field("operator")
+    assist: AssistConfig = _section_field("assist")
 
 
 # --- formatting -----------------------------------------------------------------------------------
@@ -366,14 +375,15 @@ def _reformat(exc: ValueError, table: Mapping[str, Any], sources: _Sources,
 
 
 def _conditions_registered(study: Any, table: Mapping[str, Any], sources: _Sources) -> None:
-    from teaming.schedulers.registry import available
+    from teaming.scenarios import condition_names
 
-    names = available()
+    names = condition_names(study.scenario)
+    kind = "scheduler" if study.scenario == "gift_wrap" else f"{study.scenario} method"
     for condition in study.conditions:
         if condition not in names:
             shown = table.get("conditions", list(study.conditions))
             raise sources.error(("study", "conditions"), shown,
-                                f"{condition!r} is not a registered scheduler{_suggest(condition, names)}; "
+                                f"{condition!r} is not a registered {kind}{_suggest(condition, names)}; "
                                 f"expected names from {', '.join(names)}")
 
 

@@ -143,14 +143,16 @@ def study_cell(values: pd.Series) -> str:
 
 
 def summary_table(episodes: pd.DataFrame, conditions: Sequence[str],
-                  metrics: Sequence[str]) -> str:
-    """Per metric two lines, this study's mean (SD) per condition and the paper's beneath it."""
+                  metrics: Sequence[str], paper: bool = True) -> str:
+    """Per metric this study's mean (SD) per condition, and with ``paper`` the paper's
+    teaming numbers on a line beneath it."""
     header = ["metric", *conditions]
     lines = [header]
     for metric in metrics:
         ours = [study_cell(episodes.loc[episodes["condition"] == c, metric]) for c in conditions]
         lines.append([metric, *ours])
-        lines.append(["  paper", *(paper_cell(metric, c) for c in conditions)])
+        if paper:
+            lines.append(["  paper", *(paper_cell(metric, c) for c in conditions)])
     widths = [max(len(row[i]) for row in lines) for i in range(len(header))]
     return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip()
                      for row in lines)
@@ -211,9 +213,11 @@ def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> 
         print(f"{PROG}: interrupted; finish with --resume --out {out}", file=sys.stderr)
         return 130
     if not args.quiet:
-        from teaming.metrics import PAPER_METRICS
+        from teaming.scenarios import summary_metrics
 
-        print(summary_table(outcome.episodes, config.study.conditions, PAPER_METRICS))
+        scenario = config.study.scenario
+        print(summary_table(outcome.episodes, config.study.conditions, summary_metrics(scenario),
+                            paper=scenario == "gift_wrap"))
     print(f"results: {outcome.results_dir}")
     status = 0
     if report is not None:

@@ -52,6 +52,8 @@ class StudyConfig:
     """Named participant population the [human] section starts from."""
     counterbalance: bool = True
     """Rotate condition orders over participants; if false every participant keeps the listed order."""
+    scenario: Literal["gift_wrap", "teleop_grasping", "teleop_feeding"] = "gift_wrap"
+    """What a trial is: the gift-wrap teaming task, or the shared-control grasping or feeding task."""
 
     def __post_init__(self) -> None:
         if not _NAME.match(self.name):
@@ -79,6 +81,9 @@ class StudyConfig:
             )
         if not self.population:
             raise ValueError("StudyConfig.population = '': expected a population name")
+        if self.scenario not in ("gift_wrap", "teleop_grasping", "teleop_feeding"):
+            raise ValueError(f"StudyConfig.scenario = {self.scenario!r}: expected one of "
+                             "'gift_wrap', 'teleop_grasping', 'teleop_feeding'")
 
 
 # --- counterbalancing -------------------------------------------------------------------------
@@ -397,18 +402,6 @@ def _steps_format() -> str:
     return "parquet" if importlib.util.find_spec("pyarrow") is not None else "csv.gz"
 
 
-def _default_metric_names() -> tuple[str, ...]:
-    from teaming.metrics import METRIC_NAMES
-
-    return tuple(METRIC_NAMES)
-
-
-def _default_trial_fn() -> TrialFn:
-    from teaming.episode import run_trial
-
-    return run_trial
-
-
 @dataclass(frozen=True)
 class StudyOutcome:
     """The end of ``run_study``: where the results are, the table of trials, and the errors."""
@@ -444,9 +437,9 @@ def run_study(config: Any, trial_fn: TrialFn | None = None, *, out_dir: Path, jo
               progress: bool = False, metric_names: Sequence[str] | None = None) -> StudyOutcome:
     """Run every trial of ``config.study`` not yet in ``out_dir`` and write the results folder.
 
-    ``trial_fn(config, participant, condition)`` defaults to
-    ``teaming.episode.run_trial``, ``metric_names`` to
-    ``teaming.metrics.METRIC_NAMES``. The manifest records (and ``resume``
+    ``trial_fn(config, participant, condition)`` and ``metric_names`` default to the
+    study scenario's (``teaming.scenarios``: for gift wrapping
+    ``teaming.episode.run_trial`` and ``teaming.metrics.METRIC_NAMES``). The manifest records (and ``resume``
     compares) ``teaming.config.experiment_to_dict(config)``. ``progress`` shows
     a tqdm bar over the trials on stderr.
     Raises ResultsFolderError if ``out_dir`` is not empty (without ``resume``)
@@ -455,8 +448,11 @@ def run_study(config: Any, trial_fn: TrialFn | None = None, *, out_dir: Path, jo
     """
     if jobs < 1:
         raise ValueError(f"jobs = {jobs}: expected at least 1")
-    trial_fn = trial_fn or _default_trial_fn()
-    names = tuple(metric_names) if metric_names is not None else _default_metric_names()
+    from teaming import scenarios
+
+    scenario = getattr(config.study, "scenario", "gift_wrap")
+    trial_fn = trial_fn or scenarios.trial_function(scenario)
+    names = tuple(metric_names) if metric_names is not None else scenarios.metric_names(scenario)
     from teaming.config import experiment_to_dict
 
     # The manifest compares the config as JSON will read it back (tuples -> lists).

@@ -12,20 +12,24 @@ from teaming.config import load_experiment
 from teaming.episode import run_trial, substeps_per_tick
 from teaming.metrics import METRIC_NAMES
 from teaming.population import POPULATIONS
+from teaming.teleop import run_teleop_trial
 
 EXPERIMENTS = sorted(experiments_dir().glob("*.toml"))
+TEAMING = [p for p in EXPERIMENTS if not p.stem.startswith("teleop_")]
+TELEOP = [p for p in EXPERIMENTS if p.stem.startswith("teleop_")]
 SHORT_S = 1.0
 
 
 def test_the_bundled_folder_holds_the_required_experiments():
     names = {p.stem for p in EXPERIMENTS}
-    assert {"gift_wrap", "gift_wrap_quick", "gift_wrap_six_boxes", "gift_wrap_noisy_tracking"} <= names
+    assert {"gift_wrap", "gift_wrap_quick", "gift_wrap_six_boxes", "gift_wrap_noisy_tracking",
+            "teleop_grasping", "teleop_feeding"} <= names
     for population in POPULATIONS:
         if population != "default":
             assert f"gift_wrap_{population}" in names, f"no experiment for population {population!r}"
 
 
-@pytest.mark.parametrize("path", EXPERIMENTS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", TEAMING, ids=lambda p: p.stem)
 def test_an_experiment_loads_and_a_short_trial_of_it_runs(path: Path):
     config = load_experiment(path)
     assert config.study.name == path.stem
@@ -39,6 +43,27 @@ def test_an_experiment_loads_and_a_short_trial_of_it_runs(path: Path):
                                                                   config.episode.control_hz)
     beliefs = [c for c in result.log.columns if c.startswith("belief_")]
     assert len(beliefs) == config.scene.n_boxes
+
+
+@pytest.mark.parametrize("path", TELEOP, ids=lambda p: p.stem)
+def test_a_teleop_experiment_loads_and_a_short_trial_of_it_runs(path: Path):
+    from teaming.teleop import TELEOP_METRIC_NAMES
+
+    config = load_experiment(path)
+    assert config.study.name == path.stem == config.study.scenario
+    short = dataclasses.replace(config, teleop=dataclasses.replace(
+        config.teleop, time_limit_s=SHORT_S, repetitions_grasping=1, repetitions_feeding=1))
+    result = run_teleop_trial(short, 0, config.study.conditions[-1])
+    assert set(TELEOP_METRIC_NAMES) <= set(result.metrics)
+    assert 0 < len(result.log) <= round(SHORT_S * config.teleop.control_hz) + 1
+
+
+def test_the_teleop_studies_are_the_papers():
+    grasping = load_experiment(experiments_dir() / "teleop_grasping.toml")
+    assert grasping.study.participants == 10 and set(grasping.study.conditions) == {"policy", "blend"}
+    feeding = load_experiment(experiments_dir() / "teleop_feeding.toml")
+    assert feeding.study.participants == 22
+    assert set(feeding.study.conditions) == {"direct", "blend", "policy", "autonomy"}
 
 
 def test_the_paper_study_is_the_papers():

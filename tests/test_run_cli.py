@@ -365,3 +365,48 @@ def test_the_summary_has_our_line_and_the_papers_per_metric():
         ["collided", "2/2", "0/2"],
         ["paper", "12/26", "0/26"],
     ]
+
+
+# --- the teleoperation scenarios go through the same runner and analysis ---------------------------
+
+TELEOP_TINY = """
+[study]
+scenario = "teleop_feeding"
+participants = 2
+conditions = ["direct", "blend", "policy", "autonomy"]
+
+[teleop]
+repetitions_feeding = 1
+time_limit_s = 6.0
+"""
+
+
+def test_a_teleop_study_runs_from_the_command_line_with_its_metrics_and_report(tmp_path):
+    pytest.importorskip("pingouin")
+    from teaming.teleop import TELEOP_METRIC_NAMES
+
+    path = tmp_path / "feeding.toml"
+    path.write_text(TELEOP_TINY)
+    out = tmp_path / "out"
+    done = cli(path, "--out", out, "--report", cwd=tmp_path, trial=None)
+    assert done.returncode == 0, done.stderr
+    table = episodes(out)
+    assert len(table) == 8 and set(table.condition) == {"direct", "blend", "policy", "autonomy"}
+    assert list(table.columns) == ["participant", "condition", "order", "seed", *TELEOP_METRIC_NAMES,
+                                   "wall_time_s", "sim_steps"]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["config"]["study"]["scenario"] == "teleop_feeding"
+    assert manifest["metric_names"] == list(TELEOP_METRIC_NAMES)
+    assert "total_input" in done.stdout and "paper" not in done.stdout.split("results:")[0]
+    report = (out / "report.md").read_text()
+    assert "teaming outcomes and do not apply" in report and "total_input" in report
+
+
+def test_a_teleop_study_refuses_a_teaming_scheduler_before_any_trial(tmp_path):
+    path = tmp_path / "feeding.toml"
+    path.write_text(TELEOP_TINY.replace('"autonomy"]', '"fixed"]'))
+    out = tmp_path / "out"
+    done = cli(path, "--out", out, cwd=tmp_path, trial=None)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "'fixed' is not a registered teleop_feeding method" in done.stderr.strip().splitlines()[-1]
+    assert not out.exists()

@@ -233,7 +233,8 @@ def test_run_writes_manifest_table_steps_and_trials(tmp_path):
     assert manifest["conditions"] == ["a", "b", "c"] and manifest["metric_names"] == list(FAKE_METRICS)
     assert manifest["config"] == {"study": {"name": "fake", "participants": 3, "seed": 7,
                                             "conditions": ["a", "b", "c"], "population": "default",
-                                            "counterbalance": True}, "gain": 1.0}
+                                            "counterbalance": True, "scenario": "gift_wrap"},
+                                  "gain": 1.0}
     assert len(manifest["trials"]) == 9
     assert all(t["wall_time_s"] >= 0 and t["error"] is None for t in manifest["trials"])
     assert manifest["created_at"] <= manifest["finished_at"]

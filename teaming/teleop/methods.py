@@ -1,0 +1,257 @@
+"""The four teleoperation methods by name: direct, blend, policy, autonomy.
+
+Paper section "Shared Control Teleoperation". Each method is built with an
+``AssistConfig``, then ``reset(task, rng)`` once per episode and ``act(observation)``
+every tick, returning the twist to execute. Register a new one with
+``@register("name")``, as the teaming schedulers are (teaming/schedulers/registry.py).
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, fields, replace
+import math
+from typing import Any, Callable, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teaming.inference.blend import arbitration, blend, distance_confidence
+from teaming.inference.cost import ROTATION_COST, TRANSLATION_COST
+from teaming.teleop.pose import PoseTargets, integrate_twist
+from teaming.teleop.pose_inference import PosePredictor, TargetView, pack_pose, pose_assistance
+
+
+@dataclass(frozen=True)
+class AssistConfig:
+    """Prediction and assistance of the shared-control methods ([assist] section)."""
+
+    max_linear_mps: float = 0.1
+    """Largest linear speed of the robot's own action (policy's, blend's, autonomy's), m/s."""
+    max_angular_rad_s: float = 0.4
+    """Largest turn rate of the robot's own action, rad/s."""
+    prediction_scale: float = 1.0
+    """Inverse temperature of the predictor's per-tick log-likelihoods."""
+    belief_cap: float = 0.99
+    """No goal's probability exceeds this (the authors' cap), so the belief can still move."""
+    blend_distance_m: float = 0.15
+    """Blend's D: confidence ``max(0, 1 - d / D)`` is 0 beyond this pose distance."""
+    blend_rotation_m_per_rad: float = 0.1
+    """Blend's pose distance ``d = translation + this * angle`` (a 0.1 m lever: the hand's size)."""
+    blend_threshold: float = 0.0
+    """Arbitration: alpha is 0 up to this confidence (the paper's figure: 0)..."""
+    blend_full_confidence: float = 0.5
+    """... rises linearly to its cap at this confidence (the figure: 0.5)..."""
+    blend_cap: float = 2.0 / 3.0
+    """... and stays at this cap (the figure: 2/3)."""
+    autonomy_tolerance_m: float = 0.004
+    """Autonomy acts (closes / acquires) when its own target is this close..."""
+    autonomy_tolerance_rad: float = 0.05
+    """... and this well aligned."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for f in fields(self):
+            value = getattr(self, f.name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            low_ok = value >= 0 if f.name == "blend_threshold" else value > 0
+            if not (ok and low_ok):
+                raise ValueError(f"{name}.{f.name} = {value!r}: expected a finite number "
+                                 f"{'>= 0' if f.name == 'blend_threshold' else '> 0'}")
+        if not 0.0 < self.belief_cap <= 1.0:
+            raise ValueError(f"{name}.belief_cap = {self.belief_cap!r}: expected a probability in (0, 1]")
+        if not self.blend_threshold < self.blend_full_confidence <= 1.0:
+            raise ValueError(f"{name}.blend_full_confidence = {self.blend_full_confidence!r}: "
+                             f"expected in (blend_threshold = {self.blend_threshold}, 1]")
+        if not 0.0 < self.blend_cap <= 1.0:
+            raise ValueError(f"{name}.blend_cap = {self.blend_cap!r}: expected a weight in (0, 1]")
+
+
+@dataclass(frozen=True)
+class TeleopTask:
+    """What a method knows of an episode: the robot's ``targets`` (its own estimate of the
+    goals' poses), the control period, and whether it acts by itself (``trigger``)."""
+
+    targets: PoseTargets
+    dt_s: float
+    user_step_m: float = 0.002
+    """The user's largest displacement per tick (full deflection), m: the prediction cost's step."""
+    user_step_rad: float = 0.008
+    """The user's largest turn per tick, rad."""
+
+
+@dataclass(frozen=True)
+class MethodObservation:
+    """One tick's input to a method: the pose, the user's twist (6,) and their trigger."""
+
+    position_m: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+    user_twist: NDArray[np.float64]
+    user_trigger: bool
+
+
+@dataclass(frozen=True)
+class MethodCommand:
+    """A method's output: the ``twist`` (6,) to execute, ``trigger`` (close / acquire now),
+    and what it believed: ``belief`` (G,), ``confidence``, ``alpha`` and ``assisting``
+    (whether its own action entered the twist this tick)."""
+
+    twist: NDArray[np.float64]
+    trigger: bool
+    belief: NDArray[np.float64]
+    confidence: float
+    alpha: float
+
+
+_METHODS: dict[str, type] = {}
+T = TypeVar("T", bound=type)
+
+
+def register(name: str) -> Callable[[T], T]:
+    """Class decorator registering a teleoperation method under ``name``."""
+    def decorate(cls: T) -> T:
+        if name in _METHODS and _METHODS[name] is not cls:
+            raise ValueError(f"a teleoperation method named {name!r} is already registered")
+        _METHODS[name] = cls
+        cls.name = name
+        return cls
+    return decorate
+
+
+def available() -> tuple[str, ...]:
+    """The registered method names, sorted."""
+    return tuple(sorted(_METHODS))
+
+
+def make(name: str, config: AssistConfig) -> Any:
+    """A new method of the class registered as ``name``; ValueError (with a close match) if unknown."""
+    if name not in _METHODS:
+        close = difflib.get_close_matches(name, list(_METHODS), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"unknown teleoperation method {name!r}{hint}: expected one of {', '.join(available())}")
+    return _METHODS[name](config)
+
+
+class Method:
+    """Base: holds the config; subclasses implement ``reset`` and ``act``."""
+
+    name = "base"
+    uses_input = True
+    """False for a method that ignores the user (the user then leaves it to the robot)."""
+
+    def __init__(self, config: AssistConfig) -> None:
+        self.config = config
+
+    def reset(self, task: TeleopTask, rng: np.random.Generator) -> None:
+        """Start an episode."""
+        self.task, self.rng = task, rng
+        n = task.targets.n_goals
+        self.uniform = np.full(n, 1.0 / n)
+
+    def act(self, obs: MethodObservation) -> MethodCommand:
+        """The command for this tick."""
+        raise NotImplementedError
+
+    def _predictor(self) -> PosePredictor:
+        cap = self.config.belief_cap if self.config.belief_cap > 1.0 / self.task.targets.n_goals else None
+        # The core's costs with their step set to what one tick of full deflection moves
+        # (the cost's definition of step_m); L, delta, c and the weights stay the authors'.
+        return PosePredictor(self.task.targets, replace(TRANSLATION_COST, step_m=self.task.user_step_m),
+                             replace(ROTATION_COST, step_m=self.task.user_step_rad),
+                             cap=cap, prediction_scale=self.config.prediction_scale)
+
+    def _update(self, predictor: PosePredictor, obs: MethodObservation) -> NDArray[np.float64]:
+        """Fold the user's own displacement this tick into ``predictor``; the belief (G,)."""
+        x = pack_pose(obs.position_m, obs.rotation)
+        after = integrate_twist(obs.position_m, obs.rotation, obs.user_twist, self.task.dt_s)
+        return predictor.update(x, pack_pose(*after) - x)
+
+    def _assist(self, belief: NDArray[np.float64], view: TargetView) -> NDArray[np.float64]:
+        return pose_assistance(belief, self.task.targets, view.offsets_m, view.turns,
+                               self.config.max_linear_mps, self.config.max_angular_rad_s)
+
+
+@register("direct")
+class Direct(Method):
+    """Direct teleoperation: the user's twist, nothing else."""
+
+    def act(self, obs: MethodObservation) -> MethodCommand:
+        """Execute the user's twist as it is."""
+        return MethodCommand(np.array(obs.user_twist, dtype=float), obs.user_trigger, self.uniform, 0.0, 0.0)
+
+
+@register("blend")
+class Blend(Method):
+    """Predict, then arbitrate (Dragan and Srinivasa): ``alpha * a + (1 - alpha) * u`` with
+    ``a`` the robot's action for the most likely goal and ``alpha`` from the distance
+    confidence on the pose distance to that goal's nearest target."""
+
+    def reset(self, task: TeleopTask, rng: np.random.Generator) -> None:
+        """New predictor at the uniform prior."""
+        super().reset(task, rng)
+        self.predictor = self._predictor()
+
+    def act(self, obs: MethodObservation) -> MethodCommand:
+        """Update the belief from the user's input, then blend."""
+        c = self.config
+        belief = self._update(self.predictor, obs)
+        view = TargetView(self.task.targets, obs.position_m, obs.rotation)
+        goal = int(belief.argmax())
+        distance = view.nearest_distances_m[goal] + c.blend_rotation_m_per_rad * view.nearest_angles_rad[goal]
+        confidence = float(distance_confidence(distance, c.blend_distance_m))
+        alpha = float(arbitration(confidence, c.blend_threshold, c.blend_cap, c.blend_full_confidence))
+        if alpha == 0.0:
+            return MethodCommand(np.array(obs.user_twist, dtype=float), obs.user_trigger, belief, confidence, 0.0)
+        one_hot = np.zeros_like(belief)
+        one_hot[goal] = 1.0
+        twist = blend(obs.user_twist, self._assist(one_hot, view), alpha)
+        return MethodCommand(twist, obs.user_trigger, belief, confidence, alpha)
+
+
+@register("policy")
+class Policy(Method):
+    """Hindsight optimisation over the whole belief: ``u + a`` with ``a`` descending
+    ``E_b[V_g]`` (translation and rotation costs) from the pose after the user's input."""
+
+    def reset(self, task: TeleopTask, rng: np.random.Generator) -> None:
+        """New predictor at the uniform prior."""
+        super().reset(task, rng)
+        self.predictor = self._predictor()
+
+    def act(self, obs: MethodObservation) -> MethodCommand:
+        """Update the belief, then add the assistance to the user's twist."""
+        belief = self._update(self.predictor, obs)
+        position, rotation = integrate_twist(obs.position_m, obs.rotation, obs.user_twist, self.task.dt_s)
+        view = TargetView(self.task.targets, position, rotation)
+        twist = np.asarray(obs.user_twist, dtype=float) + self._assist(belief, view)
+        return MethodCommand(twist, obs.user_trigger, belief, float(belief.max()), 1.0)
+
+
+@register("autonomy")
+class Autonomy(Method):
+    """Full autonomy: at the start, the goal of least value (the uniform prior's argmax is a
+    tie, broken by the nearest goal), then straight there, ignoring the user; it closes /
+    acquires by itself within its tolerances."""
+
+    uses_input = False
+
+    def reset(self, task: TeleopTask, rng: np.random.Generator) -> None:
+        """Nothing chosen yet: the first tick picks the goal."""
+        super().reset(task, rng)
+        self.goal: int | None = None
+
+    def choose(self, position_m: NDArray[np.float64], rotation: NDArray[np.float64]) -> int:
+        """The goal of least value from this pose."""
+        return int(TargetView(self.task.targets, position_m, rotation).values.min(axis=1).argmin())
+
+    def act(self, obs: MethodObservation) -> MethodCommand:
+        """Move toward the chosen goal; trigger within the tolerances."""
+        if self.goal is None:
+            self.goal = self.choose(obs.position_m, obs.rotation)
+        view = TargetView(self.task.targets, obs.position_m, obs.rotation)
+        one_hot = np.zeros(self.task.targets.n_goals)
+        one_hot[self.goal] = 1.0
+        done = (view.nearest_distances_m[self.goal] < self.config.autonomy_tolerance_m
+                and view.nearest_angles_rad[self.goal] < self.config.autonomy_tolerance_rad)
+        twist = np.zeros(6) if done else self._assist(one_hot, view)
+        return MethodCommand(twist, done, one_hot, 1.0, 1.0)

@@ -1,0 +1,353 @@
+"""The teleoperation world: one of HERB's WAM arms over a table, under 6-DOF twist control.
+
+Paper section "Shared Control Teleoperation": the state is the end-effector pose and
+user and robot actions are end-effector velocities. The right WAM arm of
+``herb.urdf`` (PyBullet, DIRECT, its own client) is driven kinematically: every
+control tick a twist (linear m/s, angular rad/s, world frame) becomes joint
+velocities by damped least squares on the full 6-row Jacobian, scaled to the joint
+speed and braking bounds and held to the acceleration limit (``teaming.sim.robot``'s
+pure functions), then integrated; PyBullet's joint states follow. Grasping: a
+canteen, a block and a glass on the table in a per-repetition random order, each
+with several side-grasp poses. Feeding: the hand's marker stands in for a fork (its
+tip is the control point), a plate with three bites, each target the fork pointing
+down above the bite at one of several yaws.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+import math
+from typing import Literal
+
+import numpy as np
+import pybullet
+from numpy.typing import NDArray
+
+from teaming.assets import urdf_path
+from teaming.sim.robot import (
+    HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, POSTURE_JOINT_POSITIONS_RAD, TOOL_OFFSETS_M, WAM_JOINT_LIMITS_RAD, Herb,
+    damped_inverse_and_null_space, joint_velocity_bounds, largest_fraction, limit_acceleration,
+    tool_frame, tool_jacobian,
+)
+from teaming.sim.world import TABLE_CENTRE_XY_M, TABLE_HEIGHT_M
+from teaming.teleop.pose import PoseTargets, yaw_rotation
+
+Scenario = Literal["teleop_grasping", "teleop_feeding"]
+TELEOP_SCENARIOS: tuple[str, ...] = ("teleop_grasping", "teleop_feeding")
+SIDE = "right"
+OBJECT_NAMES = ("canteen", "block", "glass")
+# (shape, radius or half width m, height m): a canteen, a block, a glass.
+OBJECT_SHAPES = {"canteen": ("cylinder", 0.045, 0.20), "block": ("box", 0.035, 0.12), "glass": ("cylinder", 0.04, 0.12)}
+# The hand's grasp point: palm centre plus half the finger length, in the tool-plate frame.
+GRASP_POINT_IN_PLATE_M = PALM_CENTRE_IN_FLANGE_M + np.array([0.0, 0.0, 0.06])
+FORK_TIP_IN_PLATE_M = TOOL_OFFSETS_M[SIDE]
+# Start configurations (rad). Grasping: the grasp point at (0.68, -0.30, 1.10) m, high and
+# back, in the orientation of the objects' first grasp targets (found by driving the twist
+# controller there from a grasp of the middle object, so every grasp target is reachable
+# from it within the joint limits). Feeding: HERB's stamping posture with J6 turned so the
+# fork, 0.55 m above the table near the plate, is tilted 58 deg off vertical (the paper's
+# "detect" pose, from which turning the fork down is the first hard part).
+GRASP_START_RAD = (0.343411, -1.72707, -0.103379, 2.758418, -3.116847, 0.511197, -2.000862)
+FEED_START_RAD = (0.961773, -0.851042, 0.808384, 1.868704, -3.965689, 0.3, -1.799711)
+FEED_REFERENCE_YAW_RAD = -0.4  # the bites' yaw-0 fork orientation: the posture's, turned about z
+
+
+@dataclass(frozen=True)
+class TeleopConfig:
+    """The teleoperation scenarios' world, devices and episode ([teleop] section)."""
+
+    control_hz: float = 50.0
+    """Control tick rate: input, prediction, assistance (the paper's 50 Hz)."""
+    time_limit_s: float = 90.0
+    """An episode still running at this time ends with ``completed = false``."""
+    repetitions_grasping: int = 3
+    """Episodes per participant and method in grasping (the paper: each object once)."""
+    repetitions_feeding: int = 5
+    """Episodes per participant and method in feeding (the paper: five trials)."""
+    object_row_x_m: float = 0.95
+    """Grasping: distance of the object row from HERB's base along x."""
+    object_row_centre_y_m: float = -0.05
+    """Grasping: y of the middle object."""
+    object_spacing_m: float = 0.16
+    """Grasping: centre-to-centre spacing of the objects along y."""
+    grasp_yaw_offsets_rad: tuple[float, ...] = (0.0, -0.4, 0.4)
+    """Grasping: the grasp targets of a cylinder, turns of the start hand orientation about z
+    (the block has the first two); the first must be 0 (the start orientation grasps)."""
+    grasp_translation_tolerance_m: float = 0.02
+    """Grasping: closing the hand grasps an object if the grasp point is this close to one of its targets..."""
+    grasp_rotation_tolerance_rad: float = 0.25
+    """... and the hand is within this angle of that target's orientation."""
+    plate_centre_xy_m: tuple[float, float] = (0.92, 0.0)
+    """Feeding: the plate's centre on the table."""
+    bite_ring_radius_m: float = 0.045
+    """Feeding: the three bites sit on a circle of this radius around the plate centre."""
+    bite_height_m: float = 0.05
+    """Feeding: the aligned fork tip is this far above the bite."""
+    bite_yaw_offsets_rad: tuple[float, ...] = (-0.5, 0.0, 0.4)
+    """Feeding: allowed yaws of the down-pointing fork (turns about z of a reference pose)."""
+    spear_radius_m: float = 0.012
+    """Feeding: the fork's straight descent spears a bite whose centre is this close (horizontally)..."""
+    spear_tilt_tolerance_rad: float = 0.2
+    """... if the fork is within this angle of pointing straight down."""
+    bite_localisation_error_m: float = 0.004
+    """Feeding: SD (per horizontal axis) of the robot's bite detection error (the robot's targets)."""
+    acquire_hold_s: float = 0.5
+    """Feeding: how long the mode button must be held to make the robot acquire the bite."""
+    max_linear_speed_mps: float = 0.1
+    """Joystick full deflection: end-effector speed (m/s)."""
+    max_angular_speed_rad_s: float = 0.4
+    """Joystick full deflection: end-effector turn rate (rad/s)."""
+    mode_switch_time_s: float = 0.4
+    """Feeding: time one mode-switch press takes (no input meanwhile)."""
+    max_tool_linear_mps: float = 0.25
+    """Executed twists are clipped to this linear speed (m/s)..."""
+    max_tool_angular_rad_s: float = 1.0
+    """... and this turn rate (rad/s); the joints' limits then slow the arm further where needed."""
+    joint_acceleration_limit_rad_s2: float = 2.0
+    """Every joint's acceleration bound (HERB's)."""
+    dls_damping: float = 0.03
+    """Damped-least-squares damping of the 6-row twist solve."""
+    posture_gain_per_s: float = 0.5
+    """Null-space pull of the joints back toward the start configuration."""
+    joint_limit_margin_rad: float = 0.05
+    """Joints stop this far inside their limits."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name.startswith("repetitions"):
+                if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                    raise ValueError(f"{name}.{f.name} = {value!r}: expected an integer >= 1")
+            elif isinstance(value, tuple):
+                if not value or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value):
+                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a non-empty tuple of finite numbers")
+            elif f.name in ("object_row_centre_y_m",):
+                if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a finite length in m")
+            elif f.name in ("posture_gain_per_s", "bite_localisation_error_m", "joint_limit_margin_rad"):
+                if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a number >= 0")
+            elif not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                      and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}.{f.name} = {value!r}: expected a number > 0")
+        if len(self.plate_centre_xy_m) != 2:
+            raise ValueError(f"{name}.plate_centre_xy_m = {self.plate_centre_xy_m!r}: expected (x, y) in m")
+        if len(self.grasp_yaw_offsets_rad) < 2:
+            raise ValueError(f"{name}.grasp_yaw_offsets_rad = {self.grasp_yaw_offsets_rad!r}: expected >= 2 yaws")
+        if self.grasp_yaw_offsets_rad[0] != 0.0:
+            raise ValueError(f"{name}.grasp_yaw_offsets_rad = {self.grasp_yaw_offsets_rad!r}: "
+                             "expected 0 first (the start orientation grasps)")
+        if self.dls_damping >= 1.0:
+            raise ValueError(f"{name}.dls_damping = {self.dls_damping!r}: expected a damping in (0, 1)")
+
+    @property
+    def control_dt_s(self) -> float:
+        """One control period, s."""
+        return 1.0 / self.control_hz
+
+    def repetitions(self, scenario: str) -> int:
+        """Episodes per participant and method in ``scenario``."""
+        return self.repetitions_grasping if scenario == "teleop_grasping" else self.repetitions_feeding
+
+
+@dataclass(frozen=True)
+class Layout:
+    """One repetition's goals: ``targets`` (true poses, what the user sees), ``robot_targets``
+    (what the robot believes: feeding's bites carry the detection error), ``goal_names``,
+    ``goal_centres_m`` (G, 3) (object centres / bite positions) and, grasping only, the
+    object order (``order[i]`` = index in ``OBJECT_NAMES`` of goal ``i``)."""
+
+    targets: PoseTargets
+    robot_targets: PoseTargets
+    goal_names: tuple[str, ...]
+    goal_centres_m: NDArray[np.float64]
+    order: tuple[int, ...]
+
+
+def grasp_layout(config: TeleopConfig, start_rotation: NDArray[np.float64], rng: np.random.Generator) -> Layout:
+    """The three objects in a random order along y; side-grasp targets at the object's axis."""
+    order = tuple(int(i) for i in rng.permutation(len(OBJECT_NAMES)))
+    goals, centres = [], []
+    for slot, index in enumerate(order):
+        shape, _, height_m = OBJECT_SHAPES[OBJECT_NAMES[index]]
+        y = config.object_row_centre_y_m + (slot - 1) * config.object_spacing_m
+        centre = np.array([config.object_row_x_m, y, TABLE_HEIGHT_M + 0.5 * height_m])
+        yaws = config.grasp_yaw_offsets_rad if shape == "cylinder" else config.grasp_yaw_offsets_rad[:2]
+        goals.append([(centre, yaw_rotation(yaw) @ start_rotation) for yaw in yaws])
+        centres.append(centre)
+    targets = PoseTargets.from_goals(goals)
+    names = tuple(OBJECT_NAMES[i] for i in order)
+    return Layout(targets, targets, names, np.array(centres), order)
+
+
+def bite_positions_m(config: TeleopConfig) -> NDArray[np.float64]:
+    """The three bites' positions (3, 3) m on the plate (on the table top)."""
+    angles = np.radians([90.0, 210.0, 330.0])
+    x0, y0 = config.plate_centre_xy_m
+    r = config.bite_ring_radius_m
+    return np.stack([x0 + r * np.cos(angles), y0 + r * np.sin(angles), np.full(3, TABLE_HEIGHT_M + 0.01)], axis=1)
+
+
+def feed_reference_rotation() -> NDArray[np.float64]:
+    """The fork-down reference orientation (yaw offset 0): the tool frame in HERB's stamping posture."""
+    return yaw_rotation(FEED_REFERENCE_YAW_RAD) @ tool_frame(SIDE, POSTURE_JOINT_POSITIONS_RAD[SIDE], FORK_TIP_IN_PLATE_M)[1]
+
+
+def feed_layout(config: TeleopConfig, rng: np.random.Generator) -> Layout:
+    """Three bites; targets above each at the allowed yaws; the robot's copy is shifted by
+    a detection error drawn per bite."""
+    bites = bite_positions_m(config)
+    reference = feed_reference_rotation()
+    lift = np.array([0.0, 0.0, config.bite_height_m])
+    error = np.zeros_like(bites)
+    error[:, :2] = rng.normal(0.0, config.bite_localisation_error_m, size=(len(bites), 2))
+
+    def goals(points: NDArray[np.float64]) -> list[list[tuple[NDArray[np.float64], NDArray[np.float64]]]]:
+        return [[(p + lift, yaw_rotation(yaw) @ reference) for yaw in config.bite_yaw_offsets_rad] for p in points]
+
+    return Layout(PoseTargets.from_goals(goals(bites)), PoseTargets.from_goals(goals(bites + error)),
+                  ("bite 0", "bite 1", "bite 2"), bites, tuple(range(len(bites))))
+
+
+class TwistArm:
+    """HERB's right arm driven by end-effector twists, kinematically (pure numpy), mirrored in PyBullet.
+
+    ``point_in_plate_m`` is the control point (grasp point or fork tip); ``command(twist)``
+    moves the joints for one control period and returns the executed joint velocities.
+    """
+
+    def __init__(self, config: TeleopConfig, point_in_plate_m: NDArray[np.float64],
+                 start_rad: tuple[float, ...], client: int | None = None, herb: Herb | None = None) -> None:
+        self.config = config
+        self.point = np.asarray(point_in_plate_m, dtype=float)
+        self.start = np.asarray(start_rad, dtype=float)
+        self.client, self.herb = client, herb
+        margin = config.joint_limit_margin_rad
+        self.lower = WAM_JOINT_LIMITS_RAD[:, 0] + margin
+        self.upper = WAM_JOINT_LIMITS_RAD[:, 1] - margin
+        self.speeds = np.asarray(HERB_JOINT_SPEED_LIMITS_RAD_S, dtype=float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the start configuration, at rest."""
+        self.q = self.start.copy()
+        self.qdot = np.zeros(7)
+        self._update_pose()
+        self._sync()
+
+    def _update_pose(self) -> None:
+        self.position_m, self.rotation = tool_frame(SIDE, self.q, self.point)
+
+    def _sync(self) -> None:
+        if self.herb is not None:
+            for index, value in zip(self.herb.right.joint_indices, self.q):
+                pybullet.resetJointState(self.herb.body_id, index, float(value), 0.0, physicsClientId=self.client)
+
+    def joint_velocities(self, twist: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The joint velocities (7,) rad/s this period for ``twist`` (6,): DLS on the 6-row
+        Jacobian plus a null-space pull to the start, within speed, braking and acceleration limits.
+
+        A joint whose solution leaves its bounds is held at that bound and the rest of the
+        twist is solved again by the other joints (up to three passes), so one joint at its
+        limit slows only what it must; whatever still does not fit scales the whole velocity."""
+        c = self.config
+        twist = np.asarray(twist, dtype=float).copy()
+        for part, limit in ((slice(0, 3), c.max_tool_linear_mps), (slice(3, 6), c.max_tool_angular_rad_s)):
+            speed = float(np.linalg.norm(twist[part]))
+            if speed > limit:
+                twist[part] *= limit / speed
+        dt = c.control_dt_s
+        low, high = joint_velocity_bounds(self.q, self.lower, self.upper, self.speeds,
+                                          c.joint_acceleration_limit_rad_s2, dt)
+        jacobian = tool_jacobian(SIDE, self.q, self.point)
+        free = np.ones(7, dtype=bool)
+        wanted = np.zeros(7)
+        null = np.eye(7)
+        for _ in range(3):
+            held = np.where(free, 0.0, wanted)
+            inverse, null_free = damped_inverse_and_null_space(jacobian[:, free], c.dls_damping)
+            wanted = held.copy()
+            pull = c.posture_gain_per_s * (self.start - self.q)[free]
+            wanted[free] = inverse @ (twist - jacobian @ held) + null_free @ pull
+            outside = free & ((wanted < low) | (wanted > high))
+            if not outside.any():
+                break
+            wanted[outside] = np.minimum(np.maximum(wanted[outside], low[outside]), high[outside])
+            free &= ~outside
+            if not free.any():
+                break
+        _, null = damped_inverse_and_null_space(jacobian, c.dls_damping)
+        wanted = wanted * largest_fraction(np.zeros(7), wanted, low, high)
+        change = wanted - self.qdot
+        redundant = null @ change
+        change = limit_acceleration(change - redundant, redundant, c.joint_acceleration_limit_rad_s2 * dt)
+        return np.minimum(np.maximum(self.qdot + change, low), high)
+
+    def command(self, twist: NDArray[np.float64]) -> None:
+        """Move for one control period under ``twist`` (6,) (linear m/s, angular rad/s, world)."""
+        self.qdot = self.joint_velocities(twist)
+        self.q = self.q + self.qdot * self.config.control_dt_s
+        self._update_pose()
+        self._sync()
+
+
+class TeleopScene:
+    """The PyBullet world of one scenario (table, HERB, objects or plate) and its ``TwistArm``.
+
+    ``client`` is the DIRECT client id; ``close()`` disconnects it (idempotent)."""
+
+    def __init__(self, config: TeleopConfig, scenario: str) -> None:
+        if scenario not in TELEOP_SCENARIOS:
+            raise ValueError(f"scenario = {scenario!r}: expected one of {TELEOP_SCENARIOS}")
+        self.config, self.scenario = config, scenario
+        self.client = pybullet.connect(pybullet.DIRECT)
+        self._connected = True
+        self.body_ids: list[int] = []
+        try:
+            pybullet.loadURDF(str(urdf_path("table.urdf")), [*TABLE_CENTRE_XY_M, 0.0], useFixedBase=True,
+                              physicsClientId=self.client)
+            self.herb = Herb(self.client)
+            grasping = scenario == "teleop_grasping"
+            self.arm = TwistArm(config, GRASP_POINT_IN_PLATE_M if grasping else FORK_TIP_IN_PLATE_M,
+                                GRASP_START_RAD if grasping else FEED_START_RAD, self.client, self.herb)
+            self.start_rotation = self.arm.rotation.copy()
+        except BaseException:
+            self.close()
+            raise
+
+    def new_layout(self, rng: np.random.Generator) -> Layout:
+        """Reset the arm, draw this repetition's layout from ``rng`` and place the bodies."""
+        self.arm.reset()
+        for body in self.body_ids:
+            pybullet.removeBody(body, physicsClientId=self.client)
+        self.body_ids = []
+        if self.scenario == "teleop_grasping":
+            layout = grasp_layout(self.config, self.start_rotation, rng)
+            for name, centre in zip(layout.goal_names, layout.goal_centres_m):
+                shape, size, height = OBJECT_SHAPES[name]
+                self.body_ids.append(self._static_body(shape, size, height, centre))
+        else:
+            layout = feed_layout(self.config, rng)
+            x0, y0 = self.config.plate_centre_xy_m
+            self.body_ids.append(self._static_body("cylinder", 0.11, 0.01, np.array([x0, y0, TABLE_HEIGHT_M + 0.005])))
+            for bite in layout.goal_centres_m:
+                self.body_ids.append(self._static_body("box", 0.008, 0.016, bite))
+        return layout
+
+    def _static_body(self, shape: str, size_m: float, height_m: float, centre: NDArray[np.float64]) -> int:
+        c = self.client
+        if shape == "cylinder":
+            visual = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=size_m, length=height_m, physicsClientId=c)
+            collision = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=size_m, height=height_m, physicsClientId=c)
+        else:
+            half = [size_m, size_m, height_m / 2]
+            visual = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=c)
+            collision = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        return pybullet.createMultiBody(0.0, collision, visual, centre.tolist(), physicsClientId=c)
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client; safe to call more than once."""
+        if self._connected:
+            self._connected = False
+            pybullet.disconnect(physicsClientId=self.client)

@@ -206,7 +206,7 @@ class Trial:
             t_s=t, dt_s=self.dt_s, hand_position=hand,
             robot_tool_positions=tool_positions, robot_tool_velocities=tool_velocities,
             box_top_centres=world.box_top_centres, tied=tied, stamped=stamped,
-            robot_done=task.robot_done))
+            robot_done=task.robot_done, robot_hand_points=world.robot.hand_points()))
         self._hand_target = np.asarray(decision.hand_target, dtype=float)
         obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool), TaskState(stamped, tied))
         self._pending = (t, hand, tracked, decision, tool, tool_v, left_tool)

@@ -50,6 +50,25 @@ ACTIVITIES: tuple[str, ...] = ("rest", "hesitate", "reach", "tie", "wait", "retr
 
 _TOWARD_PERSON = np.array([1.0, 0.0, 0.0])  # the person sits at +x, facing -x (docs/interfaces.md)
 
+# The person judges the gap between their hand and the robot's, not between centres:
+# the hand point is the middle of a 0.185 m hand (FACTS.md: wrist to fingertip), the
+# robot's hand points are the axes of links about 0.04 m in radius (FACTS.md: the
+# finger spheres of HERB's planner). Clearances and retreat distances are gaps.
+HAND_HALF_LENGTH_M = 0.0925
+ROBOT_HAND_RADIUS_M = 0.04
+GAP_OFFSET_M = HAND_HALF_LENGTH_M + ROBOT_HAND_RADIUS_M
+# How often a reaching person looks again at the robot's hand to bend the rest of the
+# reach around it (online visual guidance of a reach, ~100 ms loops) [prior].
+REACH_LOOK_PERIOD_S = 0.1
+# Routing around the robot bends a reach by at most this fraction of its length, or
+# MAX_BOW_M if that is longer [prior].
+MAX_BOW_FRACTION = 0.5
+MAX_BOW_M = 0.15
+# A reach is bent again only with this much of it left (the last part runs as planned),
+# and only for a clearance short by more than the tolerance [prior].
+REACH_REPLAN_MIN_S = 0.35
+REACH_REPLAN_TOLERANCE_M = 0.01
+
 
 @dataclass(frozen=True)
 class ParticipantView:
@@ -58,8 +77,12 @@ class ParticipantView:
     ``hand_position`` (3,) m; ``robot_tool_positions`` / ``robot_tool_velocities``
     (n_arms, 3) m and m/s (stamp tip of the right arm, palm of the left);
     ``box_top_centres`` (n_boxes, 3) m; ``tied`` / ``stamped`` (n_boxes,) bool.
-    This model reacts to the arms' motion, not to the robot's bookkeeping: it reads
-    neither ``stamped`` nor ``robot_done`` (they are there for other participant models).
+    ``robot_hand_points`` (n_arms, k, 3) m: points along each robot hand (for the stamp
+    hand: tip, grip, knuckles, tool plate) that the person keeps their hand clear of, as
+    one sees the whole hand and not its control point; None stands for the tool
+    positions alone. This model reacts to the arms' motion, not to the robot's
+    bookkeeping: it reads neither ``stamped`` nor ``robot_done`` (they are there for
+    other participant models).
     """
 
     t_s: float
@@ -71,6 +94,7 @@ class ParticipantView:
     tied: NDArray[np.bool_]
     stamped: NDArray[np.bool_]
     robot_done: bool
+    robot_hand_points: NDArray[np.float64] | None = None
 
 
 @dataclass(frozen=True)
@@ -136,7 +160,8 @@ class Participant:
         self._free_since_s: float | None = None
         self._alternatives_drawn = False
         self._cos_heading = math.cos(math.radians(params.robot_heading_angle_deg))
-        self._tools = np.empty((0, 3))  # robot tools seen this tick, for routing reaches around them
+        self._tools = np.empty((0, 3))  # robot hand points seen this tick, for routing reaches around them
+        self._next_look_s = 0.0         # when a reach next checks its remaining path against the robot
 
     # --- perception ---------------------------------------------------------------------------------
 
@@ -171,7 +196,13 @@ class Participant:
             self._start(view)
         tools = np.asarray(view.robot_tool_positions, dtype=float).reshape(-1, 3)
         velocities = np.asarray(view.robot_tool_velocities, dtype=float).reshape(-1, 3)
-        self._tools = tools
+        if view.robot_hand_points is None:
+            hand_points, point_velocities = tools, velocities
+        else:
+            points = np.asarray(view.robot_hand_points, dtype=float)
+            hand_points = points.reshape(-1, 3)
+            point_velocities = np.repeat(velocities, points.shape[1], axis=0)
+        self._tools = hand_points
         at_box = self.robot_at_boxes(tools)
         taken = at_box | self.robot_heading_into_boxes(tools, velocities)
         untied = ~(self.tied | np.asarray(view.tied, dtype=bool))
@@ -180,7 +211,8 @@ class Participant:
         tying: int | None = None
 
         if self.mode != "done":
-            threatened, clear = self._threat(np.asarray(view.hand_position, dtype=float), tools, velocities)
+            threatened, clear = self._threat(np.asarray(view.hand_position, dtype=float), hand_points,
+                                             point_velocities)
             if threatened:
                 if self.mode != "retreat" or t >= self._motion.end_s:
                     self._start_retreat(t)
@@ -202,6 +234,8 @@ class Participant:
                     self._start_reach(t, int(self.rng.choice(others)), new_goal=False)
             elif t >= self._motion.end_s:
                 self._start_tie(t)
+            elif t >= self._next_look_s:
+                self._reroute_if_blocked(t)
         elif self.mode == "wait":
             self._keep_waiting(t, taken, free)
 
@@ -287,7 +321,7 @@ class Participant:
 
     def _route_around_tools(self, t: float) -> None:
         """Bend the planned reach (by enlarging its bow) to pass ``reach_clearance_m`` from every
-        robot tool seen now; the end points stay, so a tool at the target is not avoided here."""
+        robot hand point seen now; the end points stay, so a hand at the target is not avoided here."""
         path = self._motion
         clearance = self.params.reach_clearance_m
         taus = np.linspace(0.05, 0.95, 19)
@@ -296,15 +330,40 @@ class Participant:
             offsets = points[:, None, :] - self._tools[None, :, :]
             distances = np.sqrt((offsets * offsets).sum(axis=2))
             i, j = np.unravel_index(np.argmin(distances), distances.shape)
-            shortfall = clearance - distances[i, j]
+            shortfall = clearance + GAP_OFFSET_M - distances[i, j]
             if shortfall <= 1e-4:
                 return
             away = offsets[i, j] / distances[i, j] if distances[i, j] > 1e-6 else _TOWARD_PERSON
             extra = away * (shortfall / max(bump(float(taus[i]))[0], 0.25))
             bow = extra if path.bow is None else path.bow + extra
             start, velocity, acceleration = path.state(t)
+            # A person bends a reach, not loops it: the bow stays within half the reach (or
+            # MAX_BOW_M, whichever is longer: a short move still clears a hand beside it).
+            limit = max(MAX_BOW_FRACTION * float(np.linalg.norm(path.end - start)), MAX_BOW_M)
+            size = float(np.linalg.norm(bow))
+            if size > limit:
+                bow = bow * (limit / size)
             path = ReachPath(t, start, velocity, acceleration, path.end, path.duration_s, bow)
             self._motion = path
+
+    def _reroute_if_blocked(self, t: float) -> None:
+        """During a reach, every ``REACH_LOOK_PERIOD_S`` while at least ``REACH_REPLAN_MIN_S`` of
+        it is left: if the robot's hand has come within ``reach_clearance_m`` of the rest of
+        the path, re-plan that rest (same end, same arrival time) from the hand's current
+        state and route it around the hand."""
+        self._next_look_s = t + REACH_LOOK_PERIOD_S
+        path = self._motion
+        remaining_s = path.end_s - t
+        if remaining_s < REACH_REPLAN_MIN_S or not len(self._tools) or self.params.reach_clearance_m <= 0:
+            return
+        ahead = np.array([path.position(t + tau * remaining_s) for tau in np.linspace(0.1, 1.0, 10)])
+        offsets = ahead[:, None, :] - self._tools[None, :, :]
+        needed_m = self.params.reach_clearance_m + GAP_OFFSET_M - REACH_REPLAN_TOLERANCE_M
+        if np.sqrt((offsets * offsets).sum(axis=2)).min() >= needed_m:
+            return
+        start, velocity, acceleration = path.state(t)
+        self._motion = ReachPath(t, start, velocity, acceleration, path.end, remaining_s)
+        self._route_around_tools(t)
 
     def _bow(self, delta: NDArray, distance: float) -> NDArray | None:
         """A sideways-and-up offset of the mid-path (m), scaled with the reach distance."""
@@ -409,8 +468,9 @@ class Participant:
     # --- pulling back from the robot ----------------------------------------------------------------
 
     def _threat(self, hand: NDArray, tools: NDArray, velocities: NDArray) -> tuple[bool, bool]:
-        """(threatened, clear): a tool within ``retreat_distance_m`` closes in on the hand; every
-        tool is past the clear distance or no longer closing in beyond ``retreat_distance_m``."""
+        """(threatened, clear): a robot hand point (rows of ``tools``, moving at ``velocities``)
+        within ``retreat_distance_m`` closes in on the hand; every point is past the clear
+        distance or no longer closing in beyond ``retreat_distance_m``."""
         p = self.params
         offset = hand - tools
         distance = np.sqrt((offset * offset).sum(axis=1))

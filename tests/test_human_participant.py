@@ -438,3 +438,69 @@ def test_boxes_of_the_wrong_shape_are_refused():
                            np.zeros(3, bool), False)
     with pytest.raises(ValueError, match="box_top_centres"):
         participant.decide(view)
+
+
+# --- the robot's whole hand, and a hand that moves into a reach --------------------------------------
+
+
+def _reach_start_s(log, box: int) -> float:
+    start = next(i for a, g, i, _ in runs(log) if a == "reach" and g == box)
+    return float(log.t_s[start])
+
+
+def test_a_robot_hand_moving_up_to_a_reach_is_passed_wider_by_a_person_who_looks(monkeypatch):
+    # The robot stays home until the person sets off from box 2 for box 3, then stops just
+    # beside the middle of that reach (on the robot's side of it). Planned at the start, the
+    # reach passes where the hand was not yet; a person looking again every 0.1 s bends the
+    # rest of the reach away from it.
+    import teaming.human as human_module
+
+    # No pulling back, and a hand off the boxes leaves them free: only the routing acts.
+    calm = dict(order_habit="left_to_right", retreat_distance_m=0.0, robot_near_box_m=0.05,
+                robot_heading_radius_m=0.0, **CALM)
+    alone = run_solo(person(0, **calm), parked(HOME), duration_s=80.0)
+    leave_s = _reach_start_s(alone, 3) + 0.05
+    path = alone.hand_position[:-1][(alone.activity == "reach") & (alone.goal_box == 3)]
+    beside = path[len(path) // 2] + (-0.2, 0.0, 0.0)
+    robot = piecewise_linear([0.0, leave_s, leave_s + 0.3, 200.0], [HOME, HOME, beside, beside])
+
+    def closest_gap_m() -> float:
+        log = run_solo(person(0, **calm), robot, duration_s=80.0)
+        assert _reach_start_s(log, 3) == pytest.approx(leave_s - 0.05)
+        assert velocity_jumps(log).max() < 0.25
+        crossing = (log.activity == "reach") & (log.goal_box == 3)
+        return float(tool_distance(log)[crossing].min()) - human_module.GAP_OFFSET_M
+
+    looking = closest_gap_m()
+    monkeypatch.setattr(human_module, "REACH_LOOK_PERIOD_S", math.inf)
+    blind = closest_gap_m()
+    assert blind < 0.08 and looking > blind + 0.01   # seed 0: 0.068 m blind, 0.082 m looking
+
+
+def test_the_person_keeps_clear_of_every_point_of_the_robot_hand_not_just_its_tip():
+    # The hand points stand over box 2 (tip on the box, the rest above and behind it): a
+    # person who sees only the tip passes closer to the palm than one who sees the hand.
+    tip = BOXES[2]
+    hand = np.array([tip, tip + (0, 0, 0.075), tip + (-0.1, 0, 0.15), tip + (-0.18, 0, 0.19)])
+    far = np.repeat(HERB_HOME_TOOLS[1][None, :], 4, axis=0)
+
+    def run(with_points: bool):
+        p = person(0, order_habit="left_to_right", **CALM)
+        hand_log, t = [], 0.0
+        position = REST.copy()
+        tied = np.zeros(4, bool)
+        tools = np.stack([tip, HERB_HOME_TOOLS[1]])
+        for i in range(int(40.0 / DT_S)):
+            view = ParticipantView(i * DT_S, DT_S, position, tools, np.zeros((2, 3)), BOXES, tied.copy(),
+                                   np.zeros(4, bool), False,
+                                   np.stack([hand, far]) if with_points else None)
+            decision = p.decide(view)
+            if decision.tied_now is not None:
+                tied[decision.tied_now] = True
+            position = decision.hand_target
+            hand_log.append((position, decision.activity, decision.goal_box))
+        points = np.array([h[0] for h in hand_log])
+        crossing = np.array([a == "reach" and g == 3 for _, a, g in hand_log])
+        return np.linalg.norm(points[crossing][:, None, :] - hand[None], axis=2).min()
+
+    assert run(True) > run(False) + 0.01

@@ -249,6 +249,17 @@ def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotCo
     return config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q) + _LIMIT_PUSH_PER_S * push
 
 
+def stamp_hand_points(tool_position_m: ArrayLike, tool_rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Points (4, 3) m along the right hand from the stamp tip (``tool_position_m``, frame
+    ``tool_rotation`` (3, 3) as ``Arm.tool_rotation``): the tip, the marker grip, the finger
+    knuckles and the tool plate; what a person keeps clear of."""
+    tip = np.asarray(tool_position_m, dtype=float)
+    grip = tip - (MARKER_CENTRE_DROP_M + MARKER_LENGTH_M / 2) * tool_rotation[:, 2]
+    # The hand's approach axis z7, in the control point's frame: (0, cos(tilt), sin(tilt)).
+    approach = math.cos(MARKER_TILT_RAD) * tool_rotation[:, 1] + math.sin(MARKER_TILT_RAD) * tool_rotation[:, 2]
+    return np.array([tip, grip, grip - FINGER_LENGTH_M * approach, grip - MARKER_GRIP_DISTANCE_M * approach])
+
+
 def stamp_reach_shortfall_m(tool_target: ArrayLike) -> float:
     """How far (m) a down-pointing stamp tip at ``tool_target`` (3,) lies outside any pose
     of the right arm; > 0 means no joint positions can reach it (a necessary condition:
@@ -624,6 +635,16 @@ class Herb:
             self.body_id, [self.right.tool_link_index, self.left.tool_link_index], computeLinkVelocity=1,
             computeForwardKinematics=1, physicsClientId=self.client)
         return np.array((right[4], left[4])), np.array((right[6], left[6]))
+
+    def hand_points(self) -> NDArray[np.float64]:
+        """Points (2, 4, 3) m along both hands, rows right then left: the stamp hand's
+        ``stamp_hand_points``, and the idle left hand's palm centre (its control point) four
+        times."""
+        right, left = pybullet.getLinkStates(
+            self.body_id, [self.right.tool_link_index, self.left.tool_link_index],
+            computeForwardKinematics=1, physicsClientId=self.client)
+        rotation = np.array(pybullet.getMatrixFromQuaternion(right[5], physicsClientId=self.client)).reshape(3, 3)
+        return np.stack((stamp_hand_points(right[4], rotation), np.repeat([left[4]], 4, axis=0)))
 
     def reset_to_home(self) -> None:
         """Both arms at home, at rest."""

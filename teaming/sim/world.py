@@ -176,15 +176,16 @@ def stamp_joint_positions(scene: SceneConfig, joint_limit_margin_rad: float = 0.
 
 
 def check_scene(scene: SceneConfig, robot: RobotConfig, human: HumanBodyConfig) -> None:
-    """ValueError naming the setting if the right arm cannot reach a box's stamp targets
-    (IK) or the person cannot reach a box's top centre; runs no simulation."""
-    stamp_joint_positions(scene, robot.joint_limit_margin_rad)
+    """ValueError naming the setting if the person cannot reach a box's top centre (closed
+    form, checked first) or the right arm cannot reach a box's stamp targets (IK); runs
+    no simulation."""
     for k, top in enumerate(scene.box_top_centres()):
         shortfall = reach_shortfall_m(human, top)
         if shortfall > 0:
             raise ValueError(f"SceneConfig.row_x_m = {scene.row_x_m!r}: box {k}'s top centre "
                              f"{np.round(top, 3).tolist()} is {shortfall:.3g} m beyond the person's reach "
                              f"(HumanBodyConfig.max_lean_rad = {human.max_lean_rad})")
+    stamp_joint_positions(scene, robot.joint_limit_margin_rad)
 
 
 class World:

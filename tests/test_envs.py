@@ -160,6 +160,10 @@ def test_scheduler_agent_reproduces_run_trial(name: str, observe_belief: bool) -
     for key in expected:
         if isinstance(expected[key], float) and np.isnan(expected[key]):
             assert np.isnan(got[key]), key
+        elif isinstance(expected[key], float):
+            # The tool and hand positions agree to the last bit along both paths; the FCL
+            # distances have been seen to differ in their last bit (1e-16 m).
+            assert got[key] == pytest.approx(expected[key], rel=1e-12, abs=1e-12), key
         else:
             assert got[key] == expected[key], key
     if observe_belief:

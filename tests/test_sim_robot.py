@@ -13,14 +13,20 @@ from hypothesis import strategies as st
 
 from teaming.sim.robot import (
     HAND_LINKS,
+    POSTURE_JOINT_POSITIONS_RAD,
     RobotConfig,
     UnreachableTargetError,
+    hand_heading_rad,
+    heading_weight,
     joint_velocity_bounds,
+    joint_velocity_command,
     limit_acceleration,
     largest_fraction,
     solve_tool_ik,
     stamp_reach_shortfall_m,
+    tool_jacobian,
     tool_pose,
+    wanted_heading_rad,
 )
 from teaming.sim.world import SceneConfig, World
 
@@ -390,3 +396,66 @@ def test_quaternion_z_axis_equals_pybullets_third_column():
         q = q / np.linalg.norm(q)
         expected = np.reshape(pybullet.getMatrixFromQuaternion(q), (3, 3))[:, 2]
         np.testing.assert_allclose(quaternion_z_axis(q), expected, rtol=0, atol=1e-15)
+
+
+# --- the stamp hand's heading, and a joint held at its limit ----------------------------------------
+
+
+HOME_TOOL = (0.658, -0.518, 1.173)   # the stamp tip at home
+
+
+def test_the_heading_is_held_over_the_table_and_free_near_home():
+    assert heading_weight("left", (0.9, 0.0, 1.0)) == 0.0
+    assert heading_weight("right", HOME_TOOL) == 0.0
+    assert heading_weight("right", (0.9, 0.0, 1.0)) == 1.0
+    assert 0.0 < heading_weight("right", (0.76, 0.0, 1.0)) < 1.0
+    assert wanted_heading_rad("left", (0.9, 0.0, 1.0)) is None
+    # radial from the right shoulder: straight ahead of it, and 45 deg to its left
+    shoulder = np.array(SHOULDERS["right"])
+    assert wanted_heading_rad("right", shoulder + (0.5, 0.0, -0.1)) == pytest.approx(0.0)
+    assert wanted_heading_rad("right", shoulder + (0.4, 0.4, -0.1)) == pytest.approx(np.pi / 4)
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_the_stamp_hand_meets_each_box_from_the_robots_side(fresh, k):
+    arm, scene = fresh.robot.right, fresh.scene
+    for goal in (scene.transit(k), scene.above_box(k), scene.stamp_down(k)):
+        run(fresh, arm, lambda tip, goal=goal: 2.0 * (goal - tip), 6.0)
+    heading = hand_heading_rad(arm.tool_rotation())
+    assert np.degrees(abs(heading - wanted_heading_rad("right", arm.tool_position()))) < 2.0
+    # the whole hand stays behind the box's far half (the person's side) and inside
+    # its neighbours' gaps: no hand point over a neighbouring box
+    points = fresh.robot.hand_points()[0]
+    top = fresh.box_top_centres[k]
+    assert np.all(points[:, 0] <= top[0] + 0.01)
+    assert np.all(np.abs(points[:, 1] - top[1]) < scene.box_spacing_m - 0.08)
+
+
+@pytest.mark.parametrize("held", [True, False], ids=["taken-out", "kept-in"])
+def test_a_joint_held_at_its_limit_no_longer_stops_the_whole_arm(monkeypatch, held):
+    # Where a transit from box 3 toward home once stopped for good at 0.5 m/s: J2 at its
+    # lower limit (less the margin), and the tool asked to go on toward home. Kept in the
+    # task, the held joint scales every joint's velocity to zero; taken out, the other six
+    # carry the tool on.
+    import teaming.sim.robot as robot_module
+
+    if not held:
+        monkeypatch.setattr(robot_module, "_STUCK_RAD_S", -1.0)   # never take a joint out
+    config = RobotConfig()
+    q = np.array([0.16, -1.95, -0.19, 2.34, -0.28, 0.15, 1.61])
+    position, rotation = robot_module.tool_frame("right", q)
+    jacobian = tool_jacobian("right", q)
+    velocity = 0.5 * np.array([-0.36, -1.43, 0.32]) / np.linalg.norm([-0.36, -1.43, 0.32])
+    heading_error = robot_module.heading_error_rad(wanted_heading_rad("right", position),
+                                                   hand_heading_rad(rotation))
+    command = np.zeros(7)
+    for _ in range(50):   # from rest, through the acceleration limit
+        command, _ = joint_velocity_command(
+            jacobian, rotation[:, 2], velocity, q, command, q, robot_module.posture_velocity("right", q, config),
+            config, 0.02, heading_error, heading_weight("right", position))
+    progress = (jacobian[:3] @ command) @ velocity / (velocity @ velocity)
+    assert command[1] >= -1e-12                                 # J2 never goes past its limit
+    if held:
+        assert progress > 0.5
+    else:
+        assert progress == pytest.approx(0.0, abs=1e-9)

@@ -24,7 +24,7 @@ MIN_JERK_PEAK = 1.875
 class MotionConfig:
     """Speeds and pauses of the robot's planned motions ([motion] section)."""
 
-    transit_speed_mps: float = 0.38
+    transit_speed_mps: float = 0.44
     """Peak tool speed between home and boxes (FACTS.md: 0.2-0.5 m/s in HRI work), calibrated
     so that ``fixed``, which predicts nothing, takes the paper's 46 s (tools/calibrate_transit.py)."""
     approach_speed_mps: float = 0.04

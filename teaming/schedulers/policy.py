@@ -46,7 +46,7 @@ _ZERO = np.zeros(3)
 class PolicyConfig:
     """Parameters of the teaming policy ([policy] section)."""
 
-    max_speed_mps: float = 0.38
+    max_speed_mps: float = 0.44
     """Tool speed far from every target: the robot's calibrated transit speed, as for the planner."""
     epsilon_m: float = 0.02
     """A robot goal is reached when the tool is this close to it (m)."""

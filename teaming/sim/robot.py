@@ -97,24 +97,27 @@ PALM_CENTRE_IN_FLANGE_M = np.array([0.0, 0.0, PALM_LENGTH_M])
 # to the sides. Found once by ``solve_tool_ik`` (seeded with the posture below); the
 # tests check that they still put the palms there.
 HOME_JOINT_POSITIONS_RAD = {
-    "right": np.array([1.129041, -1.673199, 0.945419, 1.904552, -3.725507, -1.140884, -1.632561]),
+    "right": np.array([-0.166869, -1.723946, -0.831046, 2.197561, 0.016557, 0.122849, 1.55417]),
     "left": np.array([-1.140513, -1.601854, -1.120620, 2.005679, -2.272039, -1.197163, -1.932555]),
 }
 # What velocity control pulls the redundancy toward. The right arm's is its pose with
-# the stamp 0.22 m above the middle of the default row, elbow up and out, chosen among
-# IK solutions because from it (and home) velocity control covers rows at x = 0.85-0.95
-# (four boxes 0.30 m apart, six 0.25 m apart) with the stamp within 0.5 deg of vertical
-# and every joint 0.29 rad inside its limits,
-# where other branches pass the shoulder singularity HERB's sideways mount puts straight
-# ahead (J2 = 0, upper arm along J1) and tilt the stamp. In this branch the hand meets
-# a box pointing roughly along +y, its tool plate 0.19 m to the robot's right of the
-# marker, 0.185 m above the box tops. The left arm, idle, keeps its home.
+# the stamp 0.22 m above the middle of the default row, the hand pointing away from
+# the shoulder (``wanted_heading_rad``), chosen among IK solutions because from it (and
+# home) velocity control covers the default row and a six-box row 0.22 m apart at
+# x = 0.90-0.95 with the stamp vertical and every joint at least 0.23 rad inside its
+# limits (at x = 0.85 the wrist folds back onto J4's limit). The hand meets each box
+# from the robot's side, its tool plate 0.19 m from the marker back toward the shoulder and
+# 0.185 m above the box tops. The left arm, idle, keeps its home.
 POSTURE_JOINT_POSITIONS_RAD = {
-    "right": np.array([0.961773, -0.851042, 0.808384, 1.868704, -3.965689, -0.731979, -1.799711]),
+    "right": np.array([-0.058545, -1.436748, 0.325649, 2.318728, -0.046783, -0.370192, 1.619385]),
     "left": HOME_JOINT_POSITIONS_RAD["left"],
 }
 # Shoulder-to-wrist-centre distance over the J4 range (DH frame 0 to frame 5), m:
 # no joint positions put the wrist outside [WRIST_MIN_REACH_M, WRIST_MAX_REACH_M].
+HEADING_FREE_X_M = 0.70     # the stamp tip is at x = 0.66 m at home, the boxes start at 0.84 m
+HEADING_RAMP_M = 0.12
+_MAX_HEADING_RATE_RAD_S = 1.0   # the hand turns toward its heading no faster than this
+_STUCK_RAD_S = 1e-3             # a joint whose velocity bound is below this is held at its limit
 WRIST_MIN_REACH_M = 0.272
 WRIST_MAX_REACH_M = 0.855
 
@@ -249,6 +252,44 @@ def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotCo
     return config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q) + _LIMIT_PUSH_PER_S * push
 
 
+def hand_heading_rad(tool_rotation: NDArray[np.float64]) -> float:
+    """The horizontal direction (rad, world yaw from +x) the hand points in: the control
+    point frame's second column (its approach axis), which is horizontal while the tool
+    axis points down (the hand's z7 axis leans MARKER_TILT_RAD below it)."""
+    return math.atan2(tool_rotation[1, 1], tool_rotation[0, 1])
+
+
+def wanted_heading_rad(side: Side, tool_position_m: ArrayLike) -> float | None:
+    """The hand heading (rad) velocity control holds ``side``'s hand at with its control
+    point at ``tool_position_m`` (3,), or None where only the tool axis is held.
+
+    The right hand (the stamp) points away from its shoulder, horizontally: reaching out
+    over the row it meets each box from the robot's side of the table, its palm and
+    fingers behind the marker rather than over the neighbouring boxes (a heading left
+    free settles along the row, the hand 0.19 m over the next box's edge: a near miss
+    with a person tying that box). The idle left arm holds only the tool axis."""
+    if side != "right":
+        return None
+    offset = np.asarray(tool_position_m, dtype=float) - np.asarray(SHOULDER_POSITIONS_M["right"])
+    return math.atan2(offset[1], offset[0])
+
+
+def heading_weight(side: Side, tool_position_m: ArrayLike) -> float:
+    """How strongly (0..1) velocity control holds ``side``'s hand heading with its control
+    point at ``tool_position_m`` (3,): not at all on the left arm, nor on the right near
+    home (x up to HEADING_FREE_X_M, where the radial heading would swing fast and the
+    wrist is near J6's limit), fully from HEADING_FREE_X_M + HEADING_RAMP_M on (over the
+    table, short of the boxes), linearly between."""
+    if side != "right":
+        return 0.0
+    return min(max((float(tool_position_m[0]) - HEADING_FREE_X_M) / HEADING_RAMP_M, 0.0), 1.0)
+
+
+def heading_error_rad(wanted_rad: float, actual_rad: float) -> float:
+    """``wanted - actual`` wrapped to [-pi, pi)."""
+    return (wanted_rad - actual_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def stamp_hand_points(tool_position_m: ArrayLike, tool_rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """Points (4, 3) m along the right hand from the stamp tip (``tool_position_m``, frame
     ``tool_rotation`` (3, 3) as ``Arm.tool_rotation``): the tip, the marker grip, the finger
@@ -289,31 +330,43 @@ def solve_tool_ik(
     max_iterations: int = 300, damping: float = 0.02,
 ) -> NDArray[np.float64]:
     """Joint positions (7,) rad putting ``side``'s control point at ``target_m`` (3,) with the
-    tool axis down, ``margin_rad`` inside the joint limits, the redundancy kept near ``seed_rad``.
+    tool axis down (and the hand at ``wanted_heading_rad``, where the side holds one),
+    ``margin_rad`` inside the joint limits, the redundancy kept near ``seed_rad``.
 
-    Damped Newton steps on the 5-row task of ``joint_velocity_command`` (position, and the
-    tool axis's tilt), joints clipped to their limits after each step. Raises
-    UnreachableTargetError if the residual stays above the tolerances.
+    Damped Newton steps on the task of ``joint_velocity_command`` (position, the tool
+    axis's tilt, the hand's heading), joints clipped to their limits after each step.
+    Raises UnreachableTargetError if the residual stays above the tolerances.
     """
     target = np.asarray(target_m, dtype=float)
     low, high = WAM_JOINT_LIMITS_RAD[:, 0] + margin_rad, WAM_JOINT_LIMITS_RAD[:, 1] - margin_rad
     seed = np.clip(np.asarray(seed_rad, dtype=float), low, high)
     q = seed.copy()
-    damping_sq = damping * damping * np.eye(5)
+    heading = wanted_heading_rad(side, target)
+    weight = heading_weight(side, target)
+    if weight == 0.0:
+        heading = None
+    rows = 5 if heading is None else 6
+    damping_sq = damping * damping * np.eye(rows)
     for _ in range(max_iterations):
-        position, axis = tool_pose(side, q, point_in_plate_m)
+        position, rotation = tool_frame(side, q, point_in_plate_m)
+        axis = rotation[:, 2]
         error = np.concatenate([target - position, (-axis[1], axis[0])])   # axis x (0, 0, -1), x and y
+        if heading is not None:
+            error = np.append(error, weight * heading_error_rad(heading, hand_heading_rad(rotation)))
         if np.linalg.norm(error[:3]) < tolerance_m and np.linalg.norm(error[3:]) < tolerance_rad:
             return q
-        jacobian = tool_jacobian(side, q, point_in_plate_m)[:5]
-        pinv = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping_sq, np.eye(5))
+        jacobian = tool_jacobian(side, q, point_in_plate_m)[:rows]
+        if heading is not None:
+            jacobian[5] *= weight
+        pinv = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping_sq, np.eye(rows))
         null = np.eye(7) - np.linalg.pinv(jacobian) @ jacobian  # exact: leaves the task alone
         step = pinv @ error + 0.1 * null @ (seed - q)
         largest = np.max(np.abs(step))
         q = np.clip(q + step * min(1.0, 0.3 / largest) if largest > 0 else q, low, high)
     position, axis = tool_pose(side, q, point_in_plate_m)
+    turned = "" if heading is None else f" heading {math.degrees(heading):.1f} deg,"
     raise UnreachableTargetError(
-        f"{side} arm: no joint positions put the tool at {np.round(target, 4).tolist()} pointing down "
+        f"{side} arm: no joint positions put the tool at {np.round(target, 4).tolist()} pointing down,{turned} "
         f"(best: {1000 * np.linalg.norm(target - position):.1f} mm off, "
         f"{np.degrees(np.arccos(np.clip(-axis[2], -1, 1))):.1f} deg tilted)")
 
@@ -420,6 +473,7 @@ def joint_velocity_command(
     jacobian: NDArray[np.float64], tool_axis: NDArray[np.float64], tool_velocity_mps: NDArray[np.float64],
     q_rad: NDArray[np.float64], previous_rad_s: NDArray[np.float64], reference_rad: NDArray[np.float64],
     posture_rad_s: NDArray[np.float64], config: RobotConfig, dt_s: float,
+    heading_error: float | None = None, heading_weight: float = 1.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``(command, motors)``, joint velocities (7,) rad/s each, for one control period
     ``dt_s`` that move the tool at ``tool_velocity_mps`` (3,) (clipped to
@@ -427,7 +481,10 @@ def joint_velocity_command(
 
     ``jacobian`` (6, 7) is the tool point's (linear rows, then angular, world frame). The
     task has 5 rows, the tool's velocity and the tilt of its axis (rotation about the
-    vertical does not tilt it), solved by damped least squares; ``posture_rad_s``
+    vertical does not tilt it), and a sixth where ``heading_error`` (rad, wanted minus
+    actual hand heading) is given: the hand turns about the vertical at the orientation
+    gain times it, the row weighted by ``heading_weight`` (0 leaves the heading free, as
+    without the row). It is solved by damped least squares; ``posture_rad_s``
     (``posture_velocity``) goes into its exact null space. Where a joint would exceed its
     speed or its braking bound before a position limit, the whole velocity is scaled down
     (the tool slows on its path). The change from ``previous_rad_s`` (the last
@@ -442,13 +499,35 @@ def joint_velocity_command(
         velocity = velocity * (config.max_tool_speed_mps / speed)
     # Turn the axis toward -z: angular velocity gain * (axis x (0, 0, -1)), its x and y.
     gain = config.orientation_gain_per_s
-    task = np.array([velocity[0], velocity[1], velocity[2], -gain * tool_axis[1], gain * tool_axis[0]])
+    rows = [velocity[0], velocity[1], velocity[2], -gain * tool_axis[1], gain * tool_axis[0]]
+    if heading_error is not None and heading_weight > 0.0:
+        rows.append(heading_weight * min(max(gain * heading_error, -_MAX_HEADING_RATE_RAD_S), _MAX_HEADING_RATE_RAD_S))
+        jacobian = jacobian.copy()
+        jacobian[5] *= heading_weight
+    task = np.array(rows)
     lower, upper = _margin_limits_rad(config.joint_limit_margin_rad)
     low, high = joint_velocity_bounds(q_rad, lower, upper, _speed_limits_rad_s(config.joint_speed_limits_rad_s),
                                       config.joint_acceleration_limit_rad_s2, dt_s)
-    inverse, null = damped_inverse_and_null_space(jacobian[:5], config.dls_damping)
+    task_jacobian = jacobian[:len(rows)]
+    inverse, null = damped_inverse_and_null_space(task_jacobian, config.dls_damping)
     wanted = inverse @ task + null @ posture_rad_s
-    wanted = wanted * largest_fraction(0.0, wanted, low, high)
+    fraction = largest_fraction(0.0, wanted, low, high)
+    # A joint held at a position limit (no room left the way it is asked to go) would
+    # scale the whole motion to nothing: take it out of the task and solve again with
+    # the other six (saturation in the null space), if that moves the tool further.
+    stuck = ((wanted > high) & (high < _STUCK_RAD_S)) | ((wanted < low) & (low > -_STUCK_RAD_S))
+    if fraction < 1.0 and stuck.any() and not stuck.all():
+        reduced = task_jacobian.copy()
+        reduced[:, stuck] = 0.0
+        inverse_r, null_r = damped_inverse_and_null_space(reduced, config.dls_damping)
+        null_r[stuck, :] = 0.0     # the held joint is no free motion: it would move the tool
+        null_r[:, stuck] = 0.0
+        wanted_r = inverse_r @ task + null_r @ posture_rad_s
+        wanted_r[stuck] = 0.0
+        fraction_r = largest_fraction(0.0, wanted_r, low, high)
+        if fraction_r > fraction:
+            wanted, fraction, null = wanted_r, fraction_r, null_r
+    wanted = wanted * fraction
     change = wanted - previous_rad_s
     redundant_change = null @ change
     change = limit_acceleration(change - redundant_change, redundant_change,
@@ -560,9 +639,18 @@ class Arm:
                                                      q_all, self._zeros, self._zeros,
                                                      physicsClientId=self.client)
         jacobian = np.array((*linear, *angular))[:, self._columns]
+        state = pybullet.getLinkState(self.body_id, self.tool_link_index, computeForwardKinematics=1,
+                                      physicsClientId=self.client)
+        heading = wanted_heading_rad(self.side, state[4])
+        weight = heading_weight(self.side, state[4])
+        heading_error = None
+        if heading is not None and weight > 0.0:
+            rotation = np.array(pybullet.getMatrixFromQuaternion(state[5], physicsClientId=self.client)).reshape(3, 3)
+            heading_error = heading_error_rad(heading, hand_heading_rad(rotation))
         command, motors = joint_velocity_command(
-            jacobian, self.tool_axis(), np.asarray(v_mps, dtype=float), q, self._command, self._reference,
-            posture_velocity(self.side, q, self.config), self.config, self.control_dt_s)
+            jacobian, quaternion_z_axis(state[5]), np.asarray(v_mps, dtype=float), q, self._command,
+            self._reference, posture_velocity(self.side, q, self.config), self.config, self.control_dt_s,
+            heading_error, weight)
         self._command = command
         self._reference = self._reference + command * self.control_dt_s
         pybullet.setJointMotorControlArray(self.body_id, self.joint_indices, pybullet.VELOCITY_CONTROL,

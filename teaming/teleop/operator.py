@@ -226,11 +226,15 @@ class SimulatedOperator:
         mode = view.mode   # the user knows their mode now; the world they see late
         if self.input_counts and len(self.modes) > 1:
             remaining = np.array([self._remaining(tau, help_, m) for m in range(len(self.modes))])
-            others = np.delete(np.arange(len(self.modes)), mode)
-            best = others[int(remaining[others].argmax())]
-            done = [self._mode_done(tau, m) for m in range(len(self.modes))]
-            if not done[best] and (done[mode] or remaining[mode] < p.switch_ratio * remaining[best]):
-                return OperatorAction(np.zeros(n_axes), switch=True)
+            # A switch costs presses, so the user switches only to a mode whose error is
+            # beyond what they would accept at the end (their tolerance), while they finish
+            # the active mode more finely (half the tolerance): a hysteresis, so an error
+            # they would acquire with never pulls them into another mode.
+            others = [m for m in range(len(self.modes)) if m != mode and not self._mode_done(tau, m, 1.0)]
+            if others:
+                best = others[int(remaining[others].argmax())]
+                if self._mode_done(tau, mode) or remaining[mode] < p.switch_ratio * remaining[best]:
+                    return OperatorAction(np.zeros(n_axes), switch=True)
         components = list(self.modes[view.mode])
         wanted = tau[components]
         size = math.sqrt(float(wanted @ wanted))
@@ -271,13 +275,15 @@ class SimulatedOperator:
         return (translation < factor * self.params.align_tolerance_m
                 and rotation < turn_factor * self.params.align_tolerance_rad)
 
-    def _mode_done(self, tau: NDArray[np.float64], mode: int) -> bool:
-        """Mode ``mode``'s components are within half the user's tolerances (nothing left to do there)."""
+    def _mode_done(self, tau: NDArray[np.float64], mode: int, factor: float = 0.5) -> bool:
+        """Mode ``mode``'s components are within ``factor`` times the user's tolerances
+        (0.5: finished in the active mode; 1: not worth switching to)."""
         linear = [i for i in self.modes[mode] if i < 3]
         angular = [i for i in self.modes[mode] if i >= 3]
         translation = float(np.linalg.norm(tau[linear] * self.speeds[linear])) if linear else 0.0
         rotation = float(np.linalg.norm(tau[angular] * self.speeds[angular])) if angular else 0.0
-        return translation < 0.5 * self.params.align_tolerance_m and rotation < 0.5 * self.params.align_tolerance_rad
+        return (translation < factor * self.params.align_tolerance_m
+                and rotation < factor * self.params.align_tolerance_rad)
 
     def _remaining(self, tau: NDArray[np.float64], help_: NDArray[np.float64], mode: int) -> float:
         """Mode ``mode``'s remaining time-to-go, discounted when the robot visibly handles it."""

@@ -7,10 +7,15 @@ Prediction soft-mins ``V_t + V_r`` over a goal's targets (``PosePredictor``, the
 core's ``GoalPredictor`` with its per-tick likelihood read on poses); assistance
 takes each goal's least-value target and descends the belief-weighted value
 (``pose_assistance``: the core's ``DistanceCost.value_gradient`` and
-``action_from_gradient`` on the translation and on the rotation separately).
+``action_from_gradient`` on the translation and on the rotation separately), each goal's
+part fading out near its target: the paper's "when near a target that has high
+probability, our system reduces assistance as it approaches the final target pose,
+letting users adjust the final pose", with the fade distances of the authors' code.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,6 +24,12 @@ from teaming.inference.cost import ROTATION_COST, TRANSLATION_COST, DistanceCost
 from teaming.inference.hindsight import action_from_gradient
 from teaming.inference.predictor import GoalPredictor
 from teaming.teleop.pose import PoseTargets, turn_vectors
+
+ASSIST_FADE_DISTANCE_M = 0.02
+"""Within this distance of a goal's target its assistance fades linearly to zero, m (the
+constant of the authors' released assistance code, HuberAssistancePolicy: 2 cm)."""
+ASSIST_FADE_ANGLE_RAD = math.pi / 12.0
+"""... and within this angle its turn does (the authors' pi / 12 rad, 15 deg)."""
 
 
 def pack_pose(position_m: NDArray[np.float64], rotation: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -77,18 +88,34 @@ def nearest_targets(targets: PoseTargets, distances_m: NDArray[np.float64], angl
     return np.where(targets.mask, values, np.inf).argmin(axis=1)
 
 
+def near_target_fade(distances: NDArray[np.float64], fade_distance: float) -> NDArray[np.float64]:
+    """The factor (same shape) on a goal's assistance at ``distances`` from its target:
+    ``min(1, distance / fade_distance)`` (1 everywhere if ``fade_distance`` is 0)."""
+    if fade_distance <= 0.0:
+        return np.ones_like(distances)
+    return np.minimum(1.0, distances / fade_distance)
+
+
 def pose_assistance(belief: NDArray[np.float64], targets: PoseTargets, offsets_m: NDArray[np.float64],
                     rotvecs: NDArray[np.float64], max_linear_mps: float, max_angular_rad_s: float,
                     translation_cost: DistanceCost = TRANSLATION_COST,
-                    rotation_cost: DistanceCost = ROTATION_COST) -> NDArray[np.float64]:
+                    rotation_cost: DistanceCost = ROTATION_COST,
+                    fade_distance_m: float = ASSIST_FADE_DISTANCE_M,
+                    fade_angle_rad: float = ASSIST_FADE_ANGLE_RAD) -> NDArray[np.float64]:
     """The hindsight-optimisation twist (6,) (m/s, rad/s) that descends ``E_b[V_g]``.
 
     ``offsets_m`` ``(G, 3)`` is ``position - target`` and ``rotvecs`` ``(G, 3)`` the turn
     (world-frame rotation vector) to each goal's least-value target (``TargetView``).
     The rotation's "offset" is minus the turn, so its gradient points away from the
-    target as a position's does."""
-    translation_gradient = belief @ translation_cost.value_gradient(offsets_m)
-    rotation_gradient = belief @ rotation_cost.value_gradient(-rotvecs)
+    target as a position's does. Each goal's part fades linearly to zero within
+    ``fade_distance_m`` / ``fade_angle_rad`` of its target (``near_target_fade``; 0 turns
+    the fade off), so the user can adjust the final pose against a small pull."""
+    translation_parts = translation_cost.value_gradient(offsets_m)
+    translation_parts *= near_target_fade(np.linalg.norm(offsets_m, axis=-1), fade_distance_m)[..., None]
+    rotation_parts = rotation_cost.value_gradient(-rotvecs)
+    rotation_parts *= near_target_fade(np.linalg.norm(rotvecs, axis=-1), fade_angle_rad)[..., None]
+    translation_gradient = belief @ translation_parts
+    rotation_gradient = belief @ rotation_parts
     return np.concatenate((
         action_from_gradient(translation_gradient, translation_cost, max_linear_mps),
         action_from_gradient(rotation_gradient, rotation_cost, max_angular_rad_s),

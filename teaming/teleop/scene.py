@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
 from teaming.sim.robot import (
-    HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, POSTURE_JOINT_POSITIONS_RAD, TOOL_OFFSETS_M, WAM_JOINT_LIMITS_RAD, Herb,
+    HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, TOOL_OFFSETS_M, WAM_JOINT_LIMITS_RAD, Herb,
     damped_inverse_and_null_space, joint_velocity_bounds, largest_fraction, limit_acceleration,
     tool_frame, tool_jacobian,
 )
@@ -50,6 +50,11 @@ FORK_TIP_IN_PLATE_M = TOOL_OFFSETS_M[SIDE]
 GRASP_START_RAD = (0.343411, -1.72707, -0.103379, 2.758418, -3.116847, 0.511197, -2.000862)
 FEED_START_RAD = (0.961773, -0.851042, 0.808384, 1.868704, -3.965689, 0.3, -1.799711)
 FEED_REFERENCE_YAW_RAD = -0.4  # the bites' yaw-0 fork orientation: the posture's, turned about z
+# The fork-down posture the bite targets' orientation is read from: HERB's stamping posture
+# as it was when the feeding start was derived from it (FEED_START_RAD is this with J6 turned).
+# Kept here rather than read from teaming.sim.robot, whose posture is tuned for the
+# gift-wrapping row and may change: the feeding targets must not move with it.
+FEED_REFERENCE_RAD = (0.961773, -0.851042, 0.808384, 1.868704, -3.965689, -0.731979, -1.799711)
 
 
 @dataclass(frozen=True)
@@ -190,8 +195,8 @@ def bite_positions_m(config: TeleopConfig) -> NDArray[np.float64]:
 
 
 def feed_reference_rotation() -> NDArray[np.float64]:
-    """The fork-down reference orientation (yaw offset 0): the tool frame in HERB's stamping posture."""
-    return yaw_rotation(FEED_REFERENCE_YAW_RAD) @ tool_frame(SIDE, POSTURE_JOINT_POSITIONS_RAD[SIDE], FORK_TIP_IN_PLATE_M)[1]
+    """The fork-down reference orientation (yaw offset 0): the tool frame in ``FEED_REFERENCE_RAD``."""
+    return yaw_rotation(FEED_REFERENCE_YAW_RAD) @ tool_frame(SIDE, np.asarray(FEED_REFERENCE_RAD), FORK_TIP_IN_PLATE_M)[1]
 
 
 def feed_layout(config: TeleopConfig, rng: np.random.Generator) -> Layout:

@@ -6,25 +6,9 @@ then accepted by the experiment config and ``python -m teaming.run``.
 
 from __future__ import annotations
 
-import difflib
-from typing import Any, Callable, TypeVar
+from typing import Any
 
-_SCHEDULERS: dict[str, type] = {}
-
-T = TypeVar("T", bound=type)
-
-
-def register(name: str) -> Callable[[T], T]:
-    """Class decorator that registers a scheduler class under ``name``."""
-
-    def decorate(cls: T) -> T:
-        if name in _SCHEDULERS and _SCHEDULERS[name] is not cls:
-            raise ValueError(f"a scheduler named {name!r} is already registered")
-        _SCHEDULERS[name] = cls
-        cls.name = name
-        return cls
-
-    return decorate
+from teaming.registry import Registry
 
 
 def _load_builtin() -> None:
@@ -32,23 +16,19 @@ def _load_builtin() -> None:
     from teaming.schedulers import fixed, plan, policy, policy_fast  # noqa: F401
 
 
+_SCHEDULERS = Registry("scheduler", _load_builtin)
+register = _SCHEDULERS.register
+"""Class decorator that registers a scheduler class under ``name``."""
+
+
 def available() -> list[str]:
     """Names of every registered scheduler, sorted."""
-    _load_builtin()
-    return sorted(_SCHEDULERS)
+    return _SCHEDULERS.available()
 
 
 def scheduler_class(name: str) -> type:
     """The class registered under ``name``; ValueError with a close match if unknown."""
-    _load_builtin()
-    try:
-        return _SCHEDULERS[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, list(_SCHEDULERS), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(
-            f"unknown scheduler {name!r}{hint}: expected one of {', '.join(sorted(_SCHEDULERS))}"
-        ) from None
+    return _SCHEDULERS.get(name)
 
 
 def make(name: str, **kwargs: Any) -> Any:

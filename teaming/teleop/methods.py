@@ -8,16 +8,16 @@ every tick, returning the twist to execute. Register a new one with
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, fields, replace
 import math
-from typing import Any, Callable, TypeVar
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from teaming.inference.blend import arbitration, blend, distance_confidence
 from teaming.inference.cost import ROTATION_COST, TRANSLATION_COST
+from teaming.registry import Registry
 from teaming.teleop.pose import PoseTargets, integrate_twist
 from teaming.teleop.pose_inference import PosePredictor, TargetView, pack_pose, pose_assistance
 
@@ -103,33 +103,19 @@ class MethodCommand:
     alpha: float
 
 
-_METHODS: dict[str, type] = {}
-T = TypeVar("T", bound=type)
-
-
-def register(name: str) -> Callable[[T], T]:
-    """Class decorator registering a teleoperation method under ``name``."""
-    def decorate(cls: T) -> T:
-        if name in _METHODS and _METHODS[name] is not cls:
-            raise ValueError(f"a teleoperation method named {name!r} is already registered")
-        _METHODS[name] = cls
-        cls.name = name
-        return cls
-    return decorate
+_METHODS = Registry("teleoperation method")
+register = _METHODS.register
+"""Class decorator registering a teleoperation method under ``name``."""
 
 
 def available() -> tuple[str, ...]:
     """The registered method names, sorted."""
-    return tuple(sorted(_METHODS))
+    return tuple(_METHODS.available())
 
 
 def make(name: str, config: AssistConfig) -> Any:
     """A new method of the class registered as ``name``; ValueError (with a close match) if unknown."""
-    if name not in _METHODS:
-        close = difflib.get_close_matches(name, list(_METHODS), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"unknown teleoperation method {name!r}{hint}: expected one of {', '.join(available())}")
-    return _METHODS[name](config)
+    return _METHODS.get(name)(config)
 
 
 class Method:

@@ -103,3 +103,24 @@ def test_figures_main_writes_pngs(tmp_path: Path, capsys: pytest.CaptureFixture)
     assert figures_main([str(folder), "--metrics", "idle_s"]) == 0
     assert sorted(p.name for p in (folder / "figures").iterdir()) == ["idle.png", "idle_s.png"]
     assert "wrote 2 figures" in capsys.readouterr().out
+
+
+def test_seeds_tables_one_row_per_seed_and_condition(tmp_path: Path) -> None:
+    frames = [episodes_frame(np.random.default_rng(seed), 6) for seed in (0, 1)]
+    folders = [write_results(tmp_path / f"seed{seed}", frame) for seed, frame in enumerate(frames)]
+    result = run("analysis.seeds", *map(str, folders))
+    assert result.returncode == 0, result.stderr
+    means, verdicts = result.stdout.strip().split("\n\n")
+    rows = means.splitlines()[2:]                       # after the header and the rule
+    conditions = list(dict.fromkeys(frames[0]["condition"]))
+    assert [r.split("|")[2].strip() for r in rows] == conditions * 2
+    for frame, row in zip((f for f in frames for _ in conditions), rows):
+        condition = row.split("|")[2].strip()
+        collided = frame[frame.condition == condition].collided
+        assert f"{int(collided.sum())}/{len(collided)}" in row
+    verdict_rows = verdicts.splitlines()[2:]
+    assert len(verdict_rows) == 2 and all(("agrees" in r or "testable" in r) for r in verdict_rows)
+
+
+def test_seeds_of_a_missing_folder_is_one_line(tmp_path: Path) -> None:
+    assert_one_line_error(run("analysis.seeds", str(tmp_path / "nowhere")), "no such results folder")

@@ -1,0 +1,92 @@
+"""The same study over several seeds: ``python -m analysis.seeds RESULTS_DIR [RESULTS_DIR ...]``.
+
+Prints (Markdown) one row per seed and condition with the mean (SD) of each metric
+(true/false metrics as counts k/n), and, for gift-wrap studies, the paper's seven
+outcome verdicts per seed: what holds on every seed and what depends on the seed.
+Reads results folders only; never runs the simulation.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from analysis import cli
+from analysis.load import Results
+from analysis.stats import analyse, load_results
+
+TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
+                   "total_duration_s", "idle_s")
+"""The columns of the per-seed table for a gift-wrap study (the paper's table)."""
+
+
+def cell(values: pd.Series) -> str:
+    """Mean (SD) of a numeric column, k/n of a true/false one, "-" if empty."""
+    values = values.dropna()
+    if values.empty:
+        return "-"
+    if pd.api.types.is_bool_dtype(values):
+        return f"{int(values.sum())}/{len(values)}"
+    mean, sd = float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else float("nan")
+    return f"{mean:.3g} ({sd:.2g})"
+
+
+def _scenario(results: Results) -> str:
+    return ((results.manifest.get("config") or {}).get("study") or {}).get("scenario", "gift_wrap")
+
+
+def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per (seed, condition): mean (SD) or k/n of each column."""
+    rows = []
+    for results in studies:
+        names = list(columns) if columns is not None else (
+            list(TEAMING_COLUMNS) if _scenario(results) == "gift_wrap" else list(results.manifest["metric_names"]))
+        for condition in results.conditions:
+            episodes = results.episodes[results.episodes["condition"] == condition]
+            row = {"seed": results.manifest.get("seed"), "condition": condition}
+            row.update({name: cell(episodes[name]) if name in episodes else "-" for name in names})
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def verdicts_table(studies: Sequence[Results], alpha: float) -> pd.DataFrame:
+    """One row per seed, one column per paper outcome (gift-wrap studies only)."""
+    from analysis.report import verdict_table
+
+    rows = []
+    for results in studies:
+        if _scenario(results) != "gift_wrap":
+            continue
+        verdicts = verdict_table(analyse(results, alpha))
+        rows.append({"seed": results.manifest.get("seed"),
+                     **{str(r["#"]): r["verdict"] for _, r in verdicts.iterrows()}})
+    return pd.DataFrame(rows)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the per-seed tables of the results folders given."""
+    parser = cli.OneLineParser(prog="python -m analysis.seeds",
+                               description="Compare one study's results folders over several seeds.")
+    parser.add_argument("results_dirs", metavar="RESULTS_DIR", type=Path, nargs="+",
+                        help="results folders written by python -m teaming.run")
+    parser.add_argument("--alpha", type=float, default=0.05, help="significance level (default 0.05)")
+    parser.add_argument("--columns", type=lambda s: [c.strip() for c in s.split(",") if c.strip()],
+                        default=None, help="comma-separated metrics (default: the paper's table)")
+    args = parser.parse_args(argv)
+
+    def run() -> None:
+        studies = [load_results(path) for path in args.results_dirs]
+        print(means_table(studies, args.columns).to_markdown(index=False))
+        verdicts = verdicts_table(studies, args.alpha)
+        if len(verdicts):
+            print()
+            print(verdicts.to_markdown(index=False))
+
+    return cli.run(parser.prog, run)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -459,3 +459,31 @@ def test_a_joint_held_at_its_limit_no_longer_stops_the_whole_arm(monkeypatch, he
         assert progress > 0.5
     else:
         assert progress == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("passes", [3, 1])
+def test_two_joints_held_at_their_limits_are_both_taken_out(monkeypatch, passes):
+    # Where a policy trial once stopped for good on its way to box 3: J5 and J6 both at
+    # their upper limits (less the margin). Taking out J6 alone leaves J5 asking to go
+    # further, so one pass still stops the arm; a second takes J5 out as well.
+    import teaming.sim.robot as robot_module
+
+    monkeypatch.setattr(robot_module, "_MAX_HELD_JOINTS", passes)
+    config = RobotConfig()
+    q = np.array([-0.233, -1.461, -1.087, 2.258, 1.19, 1.55, -0.592])
+    position, rotation = robot_module.tool_frame("right", q)
+    jacobian = tool_jacobian("right", q)
+    velocity = np.array([0.113, 0.421, -0.058])
+    heading_error = robot_module.heading_error_rad(wanted_heading_rad("right", position),
+                                                   hand_heading_rad(rotation))
+    command = np.zeros(7)
+    for _ in range(50):
+        command, _ = joint_velocity_command(
+            jacobian, rotation[:, 2], velocity, q, command, q, robot_module.posture_velocity("right", q, config),
+            config, 0.02, heading_error, heading_weight("right", position))
+    progress = (jacobian[:3] @ command) @ velocity / (velocity @ velocity)
+    assert command[4] <= 1e-12 and command[5] <= 1e-12        # neither goes past its upper limit
+    if passes == 3:
+        assert progress > 0.3
+    else:
+        assert progress == pytest.approx(0.0, abs=1e-9)

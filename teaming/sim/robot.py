@@ -118,6 +118,7 @@ HEADING_FREE_X_M = 0.70     # the stamp tip is at x = 0.66 m at home, the boxes 
 HEADING_RAMP_M = 0.12
 _MAX_HEADING_RATE_RAD_S = 1.0   # the hand turns toward its heading no faster than this
 _STUCK_RAD_S = 1e-3             # a joint whose velocity bound is below this is held at its limit
+_MAX_HELD_JOINTS = 3            # at most this many joints are taken out of the task at once
 WRIST_MIN_REACH_M = 0.272
 WRIST_MAX_REACH_M = 0.855
 
@@ -514,19 +515,28 @@ def joint_velocity_command(
     fraction = largest_fraction(0.0, wanted, low, high)
     # A joint held at a position limit (no room left the way it is asked to go) would
     # scale the whole motion to nothing: take it out of the task and solve again with
-    # the other six (saturation in the null space), if that moves the tool further.
-    stuck = ((wanted > high) & (high < _STUCK_RAD_S)) | ((wanted < low) & (low > -_STUCK_RAD_S))
-    if fraction < 1.0 and stuck.any() and not stuck.all():
+    # the others (saturation in the null space), joint by joint as more turn out to be
+    # held, keeping the solution that moves the tool furthest.
+    held = np.zeros(len(wanted), dtype=bool)
+    candidate = wanted
+    for _ in range(_MAX_HELD_JOINTS):
+        stuck = ((candidate > high) & (high < _STUCK_RAD_S)) | ((candidate < low) & (low > -_STUCK_RAD_S))
+        stuck &= ~held
+        if fraction >= 1.0 or not stuck.any():
+            break
+        held |= stuck
+        if held.all():
+            break
         reduced = task_jacobian.copy()
-        reduced[:, stuck] = 0.0
+        reduced[:, held] = 0.0
         inverse_r, null_r = damped_inverse_and_null_space(reduced, config.dls_damping)
-        null_r[stuck, :] = 0.0     # the held joint is no free motion: it would move the tool
-        null_r[:, stuck] = 0.0
-        wanted_r = inverse_r @ task + null_r @ posture_rad_s
-        wanted_r[stuck] = 0.0
-        fraction_r = largest_fraction(0.0, wanted_r, low, high)
+        null_r[held, :] = 0.0     # a held joint is no free motion: it would move the tool
+        null_r[:, held] = 0.0
+        candidate = inverse_r @ task + null_r @ posture_rad_s
+        candidate[held] = 0.0
+        fraction_r = largest_fraction(0.0, candidate, low, high)
         if fraction_r > fraction:
-            wanted, fraction, null = wanted_r, fraction_r, null_r
+            wanted, fraction, null = candidate, fraction_r, null_r
     wanted = wanted * fraction
     change = wanted - previous_rad_s
     redundant_change = null @ change

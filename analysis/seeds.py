@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import Results
+from analysis.load import Results, ResultsError
 from analysis.stats import analyse, load_results
 
 TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
@@ -44,10 +44,15 @@ def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None
     for results in studies:
         names = list(columns) if columns is not None else (
             list(TEAMING_COLUMNS) if _scenario(results) == "gift_wrap" else list(results.manifest["metric_names"]))
+        for name in names:
+            column = results.episodes.get(name)
+            if column is None or not (pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column)):
+                raise ResultsError(f"{results.path}: {name!r} is not a metric column of episodes.csv; "
+                                   f"expected one of {', '.join(results.manifest.get('metric_names', []))}")
         for condition in results.conditions:
             episodes = results.episodes[results.episodes["condition"] == condition]
             row = {"seed": results.manifest.get("seed"), "condition": condition}
-            row.update({name: cell(episodes[name]) if name in episodes else "-" for name in names})
+            row.update({name: cell(episodes[name]) for name in names})
             rows.append(row)
     return pd.DataFrame(rows)
 

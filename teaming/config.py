@@ -457,6 +457,11 @@ def experiment_from_dict(data: Mapping[str, Any], *, source: str = "<config>",
 
     study_table = data.get("study", {})
     study = parse_table(section_class("study"), study_table, sources=sources, path=("study",))
+    if study.scenario != "gift_wrap" and "conditions" not in study_table:
+        from teaming.scenarios import condition_names
+
+        # A teleoperation study without a conditions line runs every method of its scenario.
+        study = dataclasses.replace(study, conditions=tuple(condition_names(study.scenario)))
     _conditions_registered(study, study_table, sources)
     configs: dict[str, Any] = {"study": study}
     for section in SECTIONS:

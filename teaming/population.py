@@ -112,8 +112,9 @@ class ParticipantParams:
     path_bow_sd_fraction: float = _p(0.03, "fraction")
     """Standard deviation of the bow (sideways and up), as a fraction of the reach distance [prior]."""
     reach_clearance_m: float = _p(0.12, "length0")
-    """A reach bends (bows further) to pass at least this far from a robot tool standing near
-    its straight path; 0 turns this off [prior]."""
+    """A reach bends (bows further) to keep at least this gap between the hand and the robot's
+    hand near its path (surface to surface: centre distances to the robot hand's points
+    less ``teaming.human.GAP_OFFSET_M``); 0 turns this off [prior]."""
     settle_duration_s: float = _p(0.2, "duration")
     """Time to bring a moving hand to a stop (entering a wait or a pause) [prior]."""
 

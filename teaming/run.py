@@ -72,8 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--participants", type=_positive_int, metavar="N",
                         help="number of simulated participants ([study] participants)")
     parser.add_argument("--conditions", type=_condition_list, metavar="A,B",
-                        help="comma-separated scheduler names, e.g. fixed,plan,policy "
-                             "([study] conditions)")
+                        help="comma-separated scheduler names, e.g. fixed,plan,policy, or teleop "
+                             "method names (direct,blend,policy,autonomy) ([study] conditions)")
     parser.add_argument("--seed", type=_int, metavar="S",
                         help="study seed, an integer in [0, 2**32) ([study] seed)")
     parser.add_argument("--jobs", type=_positive_int, default=default_jobs(), metavar="J",

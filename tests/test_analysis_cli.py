@@ -124,3 +124,9 @@ def test_seeds_tables_one_row_per_seed_and_condition(tmp_path: Path) -> None:
 
 def test_seeds_of_a_missing_folder_is_one_line(tmp_path: Path) -> None:
     assert_one_line_error(run("analysis.seeds", str(tmp_path / "nowhere")), "no such results folder")
+
+
+def test_seeds_refuses_a_column_that_is_not_a_metric_in_one_line(tmp_path: Path) -> None:
+    folder = write_results(tmp_path / "seed0", episodes_frame(np.random.default_rng(0), 4))
+    assert_one_line_error(run("analysis.seeds", str(folder), "--columns", "condition,collided"),
+                          "'condition' is not a metric column")

@@ -389,3 +389,12 @@ def test_docs_list_no_key_that_does_not_exist():
     known = {(s, k) for s in SECTIONS for k, _, _ in config_module.section_keys(s)}
     aliases = {("robot", k) for k in config_module.ROBOT_ALIASES}
     assert set(documented_keys()) - known - aliases == set()
+
+
+def test_a_teleop_study_without_conditions_runs_every_method_of_its_scenario(tmp_path):
+    path = tmp_path / "feeding.toml"
+    path.write_text('[study]\nscenario = "teleop_feeding"\nparticipants = 2\n')
+    config = load_experiment(path)
+    assert set(config.study.conditions) == {"direct", "blend", "policy", "autonomy"}
+    # a teaming study keeps the paper's three
+    assert load_experiment(None).study.conditions == ("fixed", "plan", "policy")

@@ -488,7 +488,10 @@ def joint_velocity_command(
     without the row). It is solved by damped least squares; ``posture_rad_s``
     (``posture_velocity``) goes into its exact null space. Where a joint would exceed its
     speed or its braking bound before a position limit, the whole velocity is scaled down
-    (the tool slows on its path). The change from ``previous_rad_s`` (the last
+    (the tool slows on its path); a joint with no room left the way it is asked to go is
+    first taken out of the task and the rest solved again (up to ``_MAX_HELD_JOINTS``
+    joints, one pass each), keeping the solution that lets the largest fraction through.
+    The change from ``previous_rad_s`` (the last
     ``command``) is then held to the acceleration limit, the task's part first
     (``limit_acceleration``). ``motors`` adds the pull back onto ``reference_rad`` (where
     the commands so far should have taken the joints); both keep the braking bounds,

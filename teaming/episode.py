@@ -199,14 +199,14 @@ class Trial:
         # 2. what the robot sees
         tracked = self.tracker.observe(t, hand)
         # 3. the participant decides from the true world
-        tool_positions, tool_velocities = world.robot.tool_states()   # rows: right, left
+        tool_positions, tool_velocities, hand_points = world.robot.hand_states()   # rows: right, left
         tool, tool_v, left_tool = tool_positions[0].copy(), tool_velocities[0].copy(), tool_positions[1].copy()
         stamped, tied = task.stamped.copy(), task.tied.copy()
         decision = self.participant.decide(ParticipantView(
             t_s=t, dt_s=self.dt_s, hand_position=hand,
             robot_tool_positions=tool_positions, robot_tool_velocities=tool_velocities,
             box_top_centres=world.box_top_centres, tied=tied, stamped=stamped,
-            robot_done=task.robot_done, robot_hand_points=world.robot.hand_points()))
+            robot_done=task.robot_done, robot_hand_points=hand_points))
         self._hand_target = np.asarray(decision.hand_target, dtype=float)
         obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool), TaskState(stamped, tied))
         self._pending = (t, hand, tracked, decision, tool, tool_v, left_tool)

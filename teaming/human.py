@@ -116,6 +116,12 @@ class HumanDecision:
     tied_now: int | None
 
 
+def _offsets_and_distances(points: NDArray, others: NDArray) -> tuple[NDArray, NDArray]:
+    """``(offsets (n, m, 3), distances (n, m))`` from each of ``others`` (m, 3) to each of ``points`` (n, 3)."""
+    offsets = points[:, None, :] - others[None, :, :]
+    return offsets, np.sqrt((offsets * offsets).sum(axis=2))
+
+
 def _lognormal_factor(rng: np.random.Generator, cv: float, size: int | None = None) -> NDArray | float:
     """Multiplicative noise of mean 1 and coefficient of variation ``cv``."""
     if cv == 0.0:
@@ -328,8 +334,7 @@ class Participant:
         taus = np.linspace(0.05, 0.95, 19)
         for _ in range(4):
             points = np.array([path.position(t + tau * path.duration_s) for tau in taus])
-            offsets = points[:, None, :] - self._tools[None, :, :]
-            distances = np.sqrt((offsets * offsets).sum(axis=2))
+            offsets, distances = _offsets_and_distances(points, self._tools)
             i, j = np.unravel_index(np.argmin(distances), distances.shape)
             shortfall = clearance + GAP_OFFSET_M - distances[i, j]
             if shortfall <= 1e-4:
@@ -358,9 +363,8 @@ class Participant:
         if remaining_s < REACH_REPLAN_MIN_S or not len(self._tools) or self.params.reach_clearance_m <= 0:
             return
         ahead = np.array([path.position(t + tau * remaining_s) for tau in np.linspace(0.1, 1.0, 10)])
-        offsets = ahead[:, None, :] - self._tools[None, :, :]
         needed_m = self.params.reach_clearance_m + GAP_OFFSET_M - REACH_REPLAN_TOLERANCE_M
-        if np.sqrt((offsets * offsets).sum(axis=2)).min() >= needed_m:
+        if _offsets_and_distances(ahead, self._tools)[1].min() >= needed_m:
             return
         start, velocity, acceleration = path.state(t)
         self._motion = ReachPath(t, start, velocity, acceleration, path.end, remaining_s)

@@ -728,24 +728,21 @@ class Herb:
         self.right, self.left = arms["right"], arms["left"]
         self.reset_to_home()
 
-    def tool_states(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(positions, velocities)`` of both control points, rows right then left, each (2, 3),
-        m and m/s, world frame: ``tool_position()`` and ``tool_velocity()`` of both arms from
-        one PyBullet query (one forward-kinematics pass instead of four)."""
+    def hand_states(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``(positions, velocities, hand points)`` of both hands from one PyBullet query (one
+        forward-kinematics pass), rows right then left: the control points (2, 3) m and their
+        velocities (2, 3) m/s, world frame, and the points along each hand (2, 4, 3) m: the
+        stamp hand's ``stamp_hand_points``, the idle left hand's palm centre four times."""
         right, left = pybullet.getLinkStates(
             self.body_id, [self.right.tool_link_index, self.left.tool_link_index], computeLinkVelocity=1,
             computeForwardKinematics=1, physicsClientId=self.client)
-        return np.array((right[4], left[4])), np.array((right[6], left[6]))
+        rotation = np.array(pybullet.getMatrixFromQuaternion(right[5], physicsClientId=self.client)).reshape(3, 3)
+        points = np.stack((stamp_hand_points(right[4], rotation), np.repeat([left[4]], 4, axis=0)))
+        return np.array((right[4], left[4])), np.array((right[6], left[6])), points
 
     def hand_points(self) -> NDArray[np.float64]:
-        """Points (2, 4, 3) m along both hands, rows right then left: the stamp hand's
-        ``stamp_hand_points``, and the idle left hand's palm centre (its control point) four
-        times."""
-        right, left = pybullet.getLinkStates(
-            self.body_id, [self.right.tool_link_index, self.left.tool_link_index],
-            computeForwardKinematics=1, physicsClientId=self.client)
-        rotation = np.array(pybullet.getMatrixFromQuaternion(right[5], physicsClientId=self.client)).reshape(3, 3)
-        return np.stack((stamp_hand_points(right[4], rotation), np.repeat([left[4]], 4, axis=0)))
+        """Points (2, 4, 3) m along both hands (``hand_states``' third part)."""
+        return self.hand_states()[2]
 
     def reset_to_home(self) -> None:
         """Both arms at home, at rest."""

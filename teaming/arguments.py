@@ -5,6 +5,22 @@ from __future__ import annotations
 import argparse
 
 
+def integer(text: str) -> int:
+    """A whole number; argparse.ArgumentTypeError otherwise."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def positive_integer(text: str) -> int:
+    """A whole number >= 1; argparse.ArgumentTypeError otherwise."""
+    value = integer(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
+    return value
+
+
 def participant_index(text: str) -> int:
     """A participant index, a whole number >= 0; argparse.ArgumentTypeError otherwise."""
     try:

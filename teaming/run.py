@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from teaming.arguments import integer, positive_integer
 from teaming.config import ConfigError, load_experiment
 from teaming.study import (
     ExecutorUnavailable,
@@ -31,23 +32,6 @@ from teaming.study import (
 )
 
 PROG = "python -m teaming.run"
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
-    return value
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
 def _condition_list(text: str) -> list[str]:
@@ -69,14 +53,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("config", nargs="?", type=Path, default=None, metavar="CONFIG",
                         help="experiment TOML file (default: the bundled experiments/gift_wrap.toml, "
                              "the paper's study); keys are listed in docs/config.md")
-    parser.add_argument("--participants", type=_positive_int, metavar="N",
+    parser.add_argument("--participants", type=positive_integer, metavar="N",
                         help="number of simulated participants ([study] participants)")
     parser.add_argument("--conditions", type=_condition_list, metavar="A,B",
                         help="comma-separated scheduler names, e.g. fixed,plan,policy, or teleop "
                              "method names (direct,blend,policy,autonomy) ([study] conditions)")
-    parser.add_argument("--seed", type=_int, metavar="S",
+    parser.add_argument("--seed", type=integer, metavar="S",
                         help="study seed, an integer in [0, 2**32) ([study] seed)")
-    parser.add_argument("--jobs", type=_positive_int, default=default_jobs(), metavar="J",
+    parser.add_argument("--jobs", type=positive_integer, default=default_jobs(), metavar="J",
                         help="trials run at once in worker processes or Ray tasks "
                              "(default: the number of cores, here %(default)s)")
     parser.add_argument("--executor", choices=("local", "ray"), default="local",

@@ -11,38 +11,14 @@ task), restricted "not the same goal". Run from the repository root:
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import statistics
-import time
 
 import numpy as np
 import scipy
 
+from bench_timing import machine, per_call_us
 from teaming.inference import GoalPredictor, GoalTargets, gift_wrap_restriction, teaming_action
 
 SIZES = ((4, 1), (4, 16), (64, 16), (256, 4), (1024, 1))
-
-
-def machine() -> str:
-    """One line naming the platform, processor, core count and library versions."""
-    processor = platform.processor() or platform.machine()
-    return (
-        f"{platform.platform()} | processor {processor} | {os.cpu_count()} cores | "
-        f"Python {platform.python_version()} | numpy {np.__version__} | scipy {scipy.__version__}"
-    )
-
-
-def per_call_us(call, n_calls: int, repeats: int) -> tuple[float, float]:
-    """Median and least, over `repeats` batches of `n_calls`, of the time of one call in microseconds."""
-    call()
-    timings = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(n_calls):
-            call()
-        timings.append((time.perf_counter() - start) / n_calls * 1e6)
-    return statistics.median(timings), min(timings)
 
 
 def scenario(n_goals: int, n_targets: int, seed: int):
@@ -62,7 +38,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
 
-    print(machine())
+    print(machine(numpy=np.__version__, scipy=scipy.__version__))
     print(f"median of {args.repeats} batches (and the least batch); microseconds per call")
     print(f"{'goals x targets':>16} {'update':>9} {'teaming':>9} {'decision':>9} {'least':>9} {'per slot':>10}")
     robot_position = np.array([0.6, -0.44, 1.31])

@@ -15,8 +15,6 @@ Run from the repository root: ``python benchmarks/trial.py`` (``--quick``: one r
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
 import sys
 import time
@@ -30,19 +28,13 @@ import_pybullet_quietly()
 
 import pybullet  # noqa: E402
 
+from bench_timing import machine  # noqa: E402
 from teaming.config import ExperimentConfig  # noqa: E402
 from teaming.episode import build_trial, make_condition_scheduler, run_episode  # noqa: E402
 from teaming.schedulers.registry import available  # noqa: E402
 from teaming.sim.world import World  # noqa: E402
 
 GOAL_RATIO = 1.15
-
-
-def machine() -> str:
-    """One line naming the platform, processor, core count, Python and pybullet versions."""
-    processor = platform.processor() or platform.machine()
-    return (f"{platform.platform()} | processor {processor} | {os.cpu_count()} cores | "
-            f"Python {platform.python_version()} | pybullet API {pybullet.getAPIVersion()}")
 
 
 def time_trial(config: ExperimentConfig, condition: str) -> tuple[float, float, int]:
@@ -92,7 +84,7 @@ def main() -> None:
         print(f"{condition:<12} {n:>6} {trial_s:>8.2f} {loop_s:>7.2f} {bare_s:>7.2f} "
               f"{loop_s / bare_s:>8.2f}x {(loop_s - bare_s) / n * 1e3:>16.3f}")
     print(f"goal: loop/bare within {GOAL_RATIO}x")
-    print(machine())
+    print(machine(**{"pybullet API": str(pybullet.getAPIVersion())}))
 
 
 if __name__ == "__main__":

@@ -11,36 +11,14 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import os
-import platform
-import statistics
-import time
 from collections.abc import Callable
 
 import numpy as np
 import pybullet
 
+from bench_timing import machine, per_call_us
 from teaming.sim.proximity import Proximity
 from teaming.sim.world import SceneConfig, World
-
-
-def machine() -> str:
-    """One line naming the platform, processor, core count and library versions."""
-    processor = platform.processor() or platform.machine()
-    return (f"{platform.platform()} | processor {processor} | {os.cpu_count()} cores | "
-            f"Python {platform.python_version()} | numpy {np.__version__} | pybullet {pybullet.getAPIVersion()}")
-
-
-def per_call_us(call: Callable[[], object], n_calls: int, repeats: int) -> float:
-    """Median, over ``repeats`` batches of ``n_calls``, of the time of one call in microseconds."""
-    call()
-    timings = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(n_calls):
-            call()
-        timings.append((time.perf_counter() - start) / n_calls * 1e6)
-    return statistics.median(timings)
 
 
 def rows(world: World) -> list[tuple[str, Callable[[], object], int]]:
@@ -86,18 +64,18 @@ def main() -> None:
     def build() -> None:
         World(SceneConfig()).close()
 
-    results = [("World(SceneConfig()) build + close", per_call_us(build, 5, max(3, args.repeats // 3)))]
+    results = [("World(SceneConfig()) build + close", per_call_us(build, 5, max(3, args.repeats // 3))[0])]
     with World(SceneConfig()) as world:
         for name, call, n_calls in rows(world):
             world.robot.reset_to_home()
-            results.append((name, per_call_us(call, n_calls, args.repeats)))
+            results.append((name, per_call_us(call, n_calls, args.repeats)[0]))
     width = max(len(name) for name, _ in results)
     print(f"{'measurement':<{width}}  {'median us/call':>14}  {'calls/s':>10}")
     for name, us in results:
         print(f"{name:<{width}}  {us:>14.1f}  {1e6 / us:>10.0f}")
     control = dict(results)[f"control period ({world.substeps} physics steps)"]
     print(f"simulated time per wall time, bare scene: {world.control_dt_s * 1e6 / control:.1f}x real time")
-    print(machine())
+    print(machine(numpy=np.__version__, pybullet=str(pybullet.getAPIVersion())))
 
 
 if __name__ == "__main__":

@@ -189,6 +189,9 @@ class GoalPredictor:
         )
 
     def _log_likelihoods(self, x: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The per-tick log-likelihood increment ``(n_goals,)`` of displacement ``u`` at ``x``:
+        the one hook a subclass replaces to read other states (e.g. the teleop predictor's
+        poses); the checks, the log-space update and the cap stay the base class's."""
         targets = self._targets
         # Positions before and after the tick, against every target slot at once.
         points = self._points

@@ -1,7 +1,9 @@
 """Statistics, figures and reports over a results folder written by ``python -m teaming.run``.
 
-``load`` reads the folder, ``stats`` runs the paper's rm-ANOVA and post-hoc tests,
-``collisions`` the collided-trial breakdown, ``tables`` writes stats.csv / stats.md,
-``figures`` the box plots, ``report`` the page set against ``teaming.paper``.
-Nothing is imported here: pingouin and statsmodels take seconds to load.
+Downward from the command lines: ``report``, ``seeds``, ``stats``, ``figures``,
+``timeline`` (CLIs) <- ``verdicts`` (the paper's outcomes on a study), ``tables``
+(stats.csv / stats.md) <- ``study_analysis`` (every table of one folder, once) <-
+``anova`` (rm-ANOVA, post-hoc), ``collisions`` (collided-trial breakdown) <- ``load``
+(the folder and its manifest), ``text``, ``document``. Nothing is imported here:
+pingouin and statsmodels take seconds to load.
 """

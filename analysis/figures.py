@@ -23,7 +23,9 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from analysis import cli, text  # noqa: E402
-from analysis.stats import Analysis, analyse, load_results, metric_data, significant_pairs  # noqa: E402
+from analysis.anova import metric_data  # noqa: E402
+from analysis.load import load_results  # noqa: E402
+from analysis.study_analysis import Analysis, analyse, significant_pairs  # noqa: E402
 from teaming import paper  # noqa: E402
 
 PANEL_SIZE_IN = (4.0, 4.0)

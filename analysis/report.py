@@ -20,47 +20,11 @@ import pandas as pd
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Image, Paragraph, Table, to_html, to_markdown
 from analysis.figures import PANELS, make_figures
-from analysis.stats import Analysis, analyse, load_results, study_summary
+from analysis.load import load_results
+from analysis.study_analysis import Analysis, analyse
 from analysis.tables import stats_blocks, write_stats
+from analysis.verdicts import verdict_sentences, verdict_table
 from teaming import paper
-
-
-def verdict_table(analysis: Analysis) -> pd.DataFrame:
-    """One row per outcome of :data:`teaming.paper.OUTCOMES`: id, the paper's claim and numbers, this study, verdict."""
-    verdicts = paper.judge(study_summary(analysis))
-    return pd.DataFrame(
-        [
-            {
-                "#": outcome.id,
-                "the paper": outcome.sentence,
-                "paper's numbers": f"{outcome.paper} ({outcome.section})",
-                "this study": verdict.reason,
-                "verdict": verdict.verdict,
-            }
-            for outcome, verdict in zip(paper.OUTCOMES, verdicts)
-        ]
-    )
-
-
-def verdict_sentences(verdicts: pd.DataFrame) -> list[str]:
-    """Plain sentences: on which outcomes the simulation agrees, disagrees, or cannot be compared."""
-    def ids(kind: str) -> list[str]:
-        return [str(i) for i in verdicts.loc[verdicts["verdict"] == kind, "#"]]
-
-    agree, disagree, untestable = ids("agrees"), ids("disagrees"), ids("not testable")
-    total = len(verdicts)
-    lines = [
-        f"The simulation agrees with the paper on {len(agree)} of {total} outcomes"
-        + (f" ({', '.join(agree)})" if agree else "")
-        + "."
-    ]
-    for row in verdicts[verdicts["verdict"] == "disagrees"].itertuples():
-        lines.append(f"It disagrees on outcome {row[1]} ({row[2].rstrip('.')}): {row[4]}.")
-    if untestable:
-        lines.append(f"Not testable with this data: outcome(s) {', '.join(untestable)}.")
-    if not disagree and not untestable:
-        lines.append("It disagrees on none.")
-    return lines
 
 
 def _paper_means(reported: paper.ReportedMetric, condition: str) -> str:

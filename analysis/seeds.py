@@ -15,8 +15,9 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import Results, ResultsError
-from analysis.stats import analyse, load_results
+from analysis.load import Results, ResultsError, load_results
+from analysis.study_analysis import analyse
+from analysis.verdicts import verdict_table
 
 TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
                    "total_duration_s", "idle_s")
@@ -59,8 +60,6 @@ def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None
 
 def verdicts_table(studies: Sequence[Results], alpha: float) -> pd.DataFrame:
     """One row per seed, one column per paper outcome (gift-wrap studies only)."""
-    from analysis.report import verdict_table
-
     rows = []
     for results in studies:
         if _scenario(results) != "gift_wrap":

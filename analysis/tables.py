@@ -1,4 +1,4 @@
-"""The statistics of an :class:`analysis.stats.Analysis` as tables, text and files.
+"""The statistics of an :class:`analysis.study_analysis.Analysis` as tables, text and files.
 
 What ``python -m analysis.stats`` prints, and stats.csv, posthoc.csv, collisions.csv
 and stats.md; the report reuses the same blocks (:func:`stats_blocks`).
@@ -12,8 +12,9 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import text
+from analysis.anova import TESTED
 from analysis.document import Block, BulletList, Heading, Paragraph, Table, to_markdown
-from analysis.stats import TESTED, Analysis
+from analysis.study_analysis import Analysis
 
 
 def _pairs_text(analysis: Analysis, metric: str) -> str:

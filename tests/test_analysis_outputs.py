@@ -15,7 +15,8 @@ from matplotlib.figure import Figure
 from matplotlib.image import imread
 
 from analysis.figures import DPI, PANEL_SIZE_IN, condition_colors, draw_metric, make_figures
-from analysis.report import report, verdict_table
+from analysis.report import report
+from analysis.verdicts import verdict_table
 from analysis.stats import analyse, load_results, significant_pairs
 from teaming import paper
 

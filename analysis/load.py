@@ -52,6 +52,11 @@ class Results:
         """The study's config name (the folder's name if the manifest has none)."""
         return str(self.manifest.get("name") or self.path.name)
 
+    @property
+    def scenario(self) -> str:
+        """The study's ``[study] scenario`` (see :func:`scenario_of`)."""
+        return scenario_of(self.manifest)
+
 
 def read_manifest(results_dir: Path) -> dict[str, Any]:
     """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
@@ -65,6 +70,43 @@ def read_manifest(results_dir: Path) -> dict[str, Any]:
     if not isinstance(manifest, dict):
         raise ResultsError(f"{manifest_path}: expected a JSON object, got {type(manifest).__name__}")
     return manifest
+
+
+TEAMING_SCENARIO = "gift_wrap"
+"""The scenario of the paper's teaming study, and of a manifest whose config names none."""
+
+
+def config_section(manifest: dict[str, Any], section: str) -> dict[str, Any]:
+    """Section ``section`` of the manifest's resolved config ({} when absent)."""
+    config = manifest.get("config")
+    body = config.get(section) if isinstance(config, dict) else None
+    return body if isinstance(body, dict) else {}
+
+
+def scenario_of(manifest: dict[str, Any]) -> str:
+    """The manifest's ``[study] scenario``, :data:`TEAMING_SCENARIO` when it names none."""
+    return str(config_section(manifest, "study").get("scenario", TEAMING_SCENARIO))
+
+
+def flat_config(manifest: dict[str, Any]) -> dict[tuple[str, str], Any]:
+    """The manifest's resolved config as {(section, dotted key): value}, in the manifest's order.
+
+    Nested tables become dotted keys (``"spread.speed"``); an empty table is one
+    entry with its own value ({}), so that no section disappears.
+    """
+    flat: dict[tuple[str, str], Any] = {}
+
+    def walk(section: str, prefix: tuple[str, ...], value: Any) -> None:
+        if isinstance(value, dict) and value:
+            for key, inner in value.items():
+                walk(section, (*prefix, str(key)), inner)
+        else:
+            flat[(section, ".".join(prefix))] = value
+
+    config = manifest.get("config")
+    for section, body in (config.items() if isinstance(config, dict) else ()):
+        walk(str(section), (), body)
+    return flat
 
 
 def _read_episodes(path: Path) -> tuple[pd.DataFrame, str]:

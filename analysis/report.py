@@ -20,7 +20,7 @@ import pandas as pd
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Image, Paragraph, Table, to_html, to_markdown
 from analysis.figures import PANELS, make_figures
-from analysis.load import load_results
+from analysis.load import TEAMING_SCENARIO, config_section, flat_config, load_results
 from analysis.study_analysis import Analysis, analyse
 from analysis.tables import stats_blocks, write_stats
 from analysis.verdicts import verdict_sentences, verdict_table
@@ -97,18 +97,8 @@ def collided_side_by_side(analysis: Analysis) -> pd.DataFrame | None:
 
 def config_table(manifest: dict[str, Any]) -> pd.DataFrame:
     """The manifest's resolved config, flattened to rows of section, key, value."""
-    rows = []
-
-    def walk(prefix: list[str], value: Any) -> None:
-        if isinstance(value, dict) and value:
-            for key, inner in value.items():
-                walk([*prefix, str(key)], inner)
-        else:
-            shown = value if isinstance(value, str) else json.dumps(value)
-            rows.append({"section": prefix[0] if prefix else "", "key": ".".join(prefix[1:]), "value": shown})
-
-    for section, body in (manifest.get("config") or {}).items():
-        walk([str(section)], body)
+    rows = [{"section": section, "key": key, "value": value if isinstance(value, str) else json.dumps(value)}
+            for (section, key), value in flat_config(manifest).items()]
     return pd.DataFrame(rows, columns=["section", "key", "value"])
 
 
@@ -116,7 +106,7 @@ def _header(analysis: Analysis) -> list[str]:
     m = analysis.results.manifest
     trials = m.get("trials") or []
     failed = len(analysis.results.failed_trials)
-    study = (m.get("config") or {}).get("study") or {}
+    study = config_section(m, "study")
     participants = m.get("participants", study.get("participants", "?"))
     started = m.get("created_at", m.get("started", "?"))
     finished = m.get("finished_at", m.get("finished")) or "not finished"
@@ -137,8 +127,8 @@ def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -
     blocks: list[Block] = [Heading(f"Study report: {analysis.results.name}", 1), BulletList(tuple(_header(analysis)))]
 
     blocks.append(Heading("How this study compares with the paper", 2))
-    scenario = ((analysis.results.manifest.get("config") or {}).get("study") or {}).get("scenario", "gift_wrap")
-    if scenario != "gift_wrap":
+    scenario = analysis.results.scenario
+    if scenario != TEAMING_SCENARIO:
         blocks += [
             Paragraph(
                 f"This is a shared-control study ({scenario}): the paper's seven outcomes are teaming "

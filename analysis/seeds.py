@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import Results, ResultsError, load_results
+from analysis.load import TEAMING_SCENARIO, Results, ResultsError, load_results
 from analysis.study_analysis import analyse
 from analysis.verdicts import verdict_table
 
@@ -35,16 +35,12 @@ def cell(values: pd.Series) -> str:
     return f"{mean:.3g} ({sd:.2g})"
 
 
-def _scenario(results: Results) -> str:
-    return ((results.manifest.get("config") or {}).get("study") or {}).get("scenario", "gift_wrap")
-
-
 def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None) -> pd.DataFrame:
     """One row per (seed, condition): mean (SD) or k/n of each column."""
     rows = []
     for results in studies:
         names = list(columns) if columns is not None else (
-            list(TEAMING_COLUMNS) if _scenario(results) == "gift_wrap" else list(results.manifest["metric_names"]))
+            list(TEAMING_COLUMNS) if results.scenario == TEAMING_SCENARIO else list(results.manifest["metric_names"]))
         for name in names:
             column = results.episodes.get(name)
             if column is None or not (pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column)):
@@ -62,7 +58,7 @@ def verdicts_table(studies: Sequence[Results], alpha: float) -> pd.DataFrame:
     """One row per seed, one column per paper outcome (gift-wrap studies only)."""
     rows = []
     for results in studies:
-        if _scenario(results) != "gift_wrap":
+        if results.scenario != TEAMING_SCENARIO:
             continue
         verdicts = verdict_table(analyse(results, alpha))
         rows.append({"seed": results.manifest.get("seed"),

@@ -31,7 +31,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
 from analysis import cli  # noqa: E402
-from analysis.load import ResultsError, read_manifest  # noqa: E402
+from analysis.load import ResultsError, config_section, read_manifest  # noqa: E402
 from teaming.arguments import participant_index  # noqa: E402
 from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
 
@@ -180,7 +180,7 @@ def n_boxes_of(log: pd.DataFrame) -> int:
 
 def metrics_config(manifest: dict[str, Any]) -> MetricsConfig:
     """The study's ``[metrics]`` thresholds from the manifest's resolved config (defaults if absent)."""
-    table = (manifest.get("config") or {}).get("metrics") or {}
+    table = config_section(manifest, "metrics")
     known = {f.name for f in dataclasses.fields(MetricsConfig)}
     try:
         return MetricsConfig(**{k: v for k, v in table.items() if k in known})
@@ -190,7 +190,7 @@ def metrics_config(manifest: dict[str, Any]) -> MetricsConfig:
 
 def control_dt_s(manifest: dict[str, Any], log: pd.DataFrame) -> float:
     """The control period, s: ``1 / [episode] control_hz`` of the manifest, else the log's tick spacing."""
-    control_hz = ((manifest.get("config") or {}).get("episode") or {}).get("control_hz")
+    control_hz = config_section(manifest, "episode").get("control_hz")
     if control_hz:
         return 1.0 / float(control_hz)
     t_s = log["t_s"].to_numpy(dtype=float)

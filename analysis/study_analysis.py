@@ -18,7 +18,7 @@ from analysis.collisions import CollisionAnalysis, collision_analysis
 from analysis.load import BOOKKEEPING_COLUMNS, Results, ResultsError
 from teaming import paper
 
-DEFAULT_METRICS: tuple[str, ...] = paper.PAPER_METRICS + paper.BEYOND_PAPER_METRICS
+DEFAULT_METRICS: tuple[str, ...] = paper.ANOVA_METRICS + paper.BEYOND_PAPER_METRICS
 """The teaming metrics analysed when none are named: the paper's seven, then four beyond it."""
 
 def choose_metrics(

@@ -34,6 +34,7 @@ from analysis import cli  # noqa: E402
 from analysis.load import ResultsError, config_section, read_manifest  # noqa: E402
 from teaming.arguments import participant_index  # noqa: E402
 from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
+from teaming.sim.colours import box_colour_hex  # noqa: E402
 
 PROG = "python -m analysis.timeline"
 
@@ -50,11 +51,6 @@ FIGURE_SIZE_IN = (10.0, 7.5)
 """Width and height of the figure, inches."""
 DPI = 100
 """Pixels per inch: the PNG is 1000 x 750 pixels."""
-
-BOX_COLOURS = ("#d93333", "#33a64c", "#f2f2f2", "#4066d9", "#f2bf33", "#994cb2")
-"""Box k's belief line is ``BOX_COLOURS[k % 6]``: the colour the simulated world paints box k
-(``teaming.sim.world.BOX_COLOURS``, repeated here so that plotting needs no PyBullet; a test
-keeps the two equal). Lines get a dark edge so that the white box's shows."""
 
 LANE_STYLE: dict[str, dict[str, Any]] = {
     "robot": {"facecolor": "#4d4d4d", "label": "robot: goal box"},
@@ -272,9 +268,10 @@ def draw_belief(ax: Axes, log: pd.DataFrame, n_boxes: int) -> None:
         ax.text(0.5, 0.5, "no belief: this scheduler does not predict the person's goal",
                 transform=ax.transAxes, ha="center", va="center", color="#555555")
     else:
+        # Box k's line in the colour the world paints box k, with a dark edge so that the white box's shows.
         edge = [patheffects.withStroke(linewidth=3.0, foreground="#404040")]
         for k, column in enumerate(columns):
-            ax.plot(t_s, values[:, k], color=BOX_COLOURS[k % len(BOX_COLOURS)], linewidth=1.6, label=f"box {k}",
+            ax.plot(t_s, values[:, k], color=box_colour_hex(k), linewidth=1.6, label=f"box {k}",
                     path_effects=edge)
         ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
     ax.set_ylim(-0.02, 1.05)

@@ -19,6 +19,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from teaming.paper import COLLISION_THRESHOLD_M
+
 METRIC_NAMES: tuple[str, ...] = (
     "min_distance_m",
     "collision_pct",
@@ -44,7 +46,7 @@ PAPER_METRICS: tuple[str, ...] = METRIC_NAMES[:8]
 class MetricsConfig:
     """Thresholds of the metrics ([metrics] section)."""
 
-    collision_threshold_m: float = 0.08
+    collision_threshold_m: float = COLLISION_THRESHOLD_M
     """Hand-robot distance below which the paper counts a collision (8 cm)."""
     idle_speed_mps: float = 0.03
     """A hand slower than this is still [prior: a still hand, well under tying motions]."""

@@ -46,7 +46,7 @@ def test_seven_outcomes_with_sentences_and_sections() -> None:
 
 
 def test_reported_numbers() -> None:
-    assert set(paper.TEAMING_METRICS) == set(paper.PAPER_METRICS)
+    assert set(paper.TEAMING_METRICS) == set(paper.ANOVA_METRICS)
     assert dict(paper.COLLIDED_TRIALS) == {"fixed": 12, "plan": 8, "policy": 0}
     robot = paper.TEAMING_METRICS["robot_duration_s"]
     assert robot.mean_sd["fixed"] == (46.4, 3.5) and robot.anova.text() == "F(2, 50) = 79.653, p < 0.001"
@@ -118,9 +118,18 @@ def test_alpha_is_the_studys() -> None:
     assert verdicts(dataclasses.replace(paper_as_study(), alpha=0.3))[6] == "disagrees"
 
 
-def test_paper_module_imports_nothing_of_the_project() -> None:
-    tree = ast.parse(Path(paper.__file__).read_text())
+@pytest.mark.parametrize("module", sorted(p.name for p in Path(paper.__file__).parent.glob("*.py")))
+def test_paper_package_imports_nothing_of_the_project(module: str) -> None:
+    tree = ast.parse((Path(paper.__file__).parent / module).read_text())
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
     imported |= {node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
-    assert not {m for m in imported if m.split(".")[0] in {"teaming", "analysis"}}
-    assert imported <= {"__future__", "math", "dataclasses", "types", "typing"}
+    project = {m for m in imported if m.split(".")[0] in {"teaming", "analysis"}}
+    assert all(m.startswith("teaming.paper.") for m in project), project
+    assert imported - project <= {"__future__", "math", "dataclasses", "types", "typing"}
+
+
+def test_the_metrics_collision_threshold_is_the_papers() -> None:
+    from teaming.metrics import MetricsConfig
+
+    assert MetricsConfig().collision_threshold_m == paper.COLLISION_THRESHOLD_M == 0.08
+    assert "8 cm" in paper.TEAMING_METRICS["collision_pct"].label and "8 cm" in paper.OUTCOMES[0].sentence

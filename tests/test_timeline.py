@@ -229,7 +229,22 @@ def test_mistakes_are_one_line_and_status_2(tmp_path: Path, case: str) -> None:
 
 
 def test_belief_lines_have_the_colours_of_the_boxes_in_the_world() -> None:
-    from analysis.timeline import BOX_COLOURS
-    from teaming.sim.overlay import BOX_COLOURS as VIEWER_COLOURS
+    from matplotlib.colors import to_hex
+    from matplotlib.figure import Figure
 
-    assert BOX_COLOURS == VIEWER_COLOURS
+    from analysis.timeline import draw_belief
+    from teaming.sim import colours, world
+
+    assert world.BOX_COLOURS is colours.BOX_COLOURS  # the world paints what the one owner says
+    log = scripted_log(n_boxes=4)
+    ax = Figure().subplots()
+    draw_belief(ax, log, 4)
+    painted = [colours.hex_colour(world.BOX_COLOURS[k]) for k in range(4)]
+    assert [to_hex(line.get_color()) for line in ax.get_lines()] == painted
+
+
+def test_the_timeline_loads_no_simulator() -> None:
+    code = "import sys, analysis.timeline; print(sorted(m for m in ('pybullet', 'fcl') if m in sys.modules))"
+    result = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"

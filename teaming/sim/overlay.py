@@ -21,12 +21,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.sim.render import Camera
-from teaming.sim.world import BOX_COLOURS as WORLD_BOX_COLOURS
-
-BOX_COLOURS: tuple[str, ...] = tuple(
-    "#" + "".join(f"{round(255 * c):02x}" for c in rgba[:3]) for rgba in WORLD_BOX_COLOURS)
-"""Box k's bar is ``BOX_COLOURS[k % len(BOX_COLOURS)]``: the colour the world paints box k
-(``teaming.sim.world.BOX_COLOURS``); analysis/timeline.py draws its belief lines in the same."""
+from teaming.sim.colours import box_colour_hex
 OUTLINE_COLOUR = "#404040"
 
 GOAL_COLOUR = "#ffd700"
@@ -221,7 +216,7 @@ class GuiOverlay:
         for k in range(state.n_boxes):
             foot, head = state.bar(k)
             self._line(("track", k), foot, foot + np.array([0.0, 0.0, BAR_LENGTH_M]), TRACK_COLOUR, 1.0)
-            self._line(("bar", k), foot, head, BOX_COLOURS[k % len(BOX_COLOURS)], 8.0)
+            self._line(("bar", k), foot, head, box_colour_hex(k), 8.0)
             if state.belief is not None:
                 self._text(("belief", k), f"{100 * float(state.belief[k]):.0f}%",
                            foot + np.array([0.0, 0.0, BAR_LENGTH_M + 0.03]))
@@ -289,7 +284,7 @@ def annotate_frame(frame: NDArray[np.uint8], state: OverlayState, camera: Camera
             half = bar_width / 2
             if p_foot[1] - p_head[1] >= 1:
                 draw.rectangle([p_foot[0] - half, p_head[1], p_foot[0] + half, p_foot[1]],
-                               fill=(*rgb255(BOX_COLOURS[k % len(BOX_COLOURS)]), 255),
+                               fill=(*rgb255(box_colour_hex(k)), 255),
                                outline=(*rgb255(OUTLINE_COLOUR), 255), width=1)
             draw.text((p_top[0], p_top[1] - 2), f"{100 * float(state.belief[k]):.0f}%", fill=(0, 0, 0, 255),
                       font=font, anchor="mb")

@@ -21,6 +21,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
+from teaming.sim.colours import BOX_COLOURS
 from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
 from teaming.sim.robot import (
     POSTURE_JOINT_POSITIONS_RAD,
@@ -40,8 +41,6 @@ TABLE_TOP_THICKNESS_M = 0.04
 TABLE_LEG_SIZE_M = 0.05
 BOX_SIZE_M = (0.16, 0.12, 0.08)      # along y, along x, height (docs/interfaces.md's order)
 BOX_TOP_Z_M = TABLE_HEIGHT_M + BOX_SIZE_M[2]
-BOX_COLOURS = ((0.85, 0.2, 0.2, 1.0), (0.2, 0.65, 0.3, 1.0), (0.95, 0.95, 0.95, 1.0),
-               (0.25, 0.4, 0.85, 1.0), (0.95, 0.75, 0.2, 1.0), (0.6, 0.3, 0.7, 1.0))
 GRAVITY_M_S2 = 9.81
 
 

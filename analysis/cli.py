@@ -1,21 +1,15 @@
-"""What the three analysis CLIs share: arguments, and one-line errors with exit status 2."""
+"""What the analysis CLIs share: arguments, and one-line errors with exit status 2 (:class:`OneLineParser`)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
-from typing import Callable, NoReturn
+from typing import Callable
 
 from analysis.load import ResultsError
 from teaming import paper
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+from teaming.arguments import OneLineParser
 
 
 def _alpha(value: str) -> float:

@@ -1,8 +1,16 @@
-"""Argument types shared by the command-line tools (argparse ``type=`` callables)."""
+"""What the command-line tools share: argparse ``type=`` callables, and a parser whose errors are one line."""
 
 from __future__ import annotations
 
 import argparse
+from typing import NoReturn
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def integer(text: str) -> int:

@@ -3,10 +3,11 @@
 Runs the trial (the same seeds as in a study, so the same trial a results folder
 holds) in the PyBullet GUI in real time, with the scheduler's belief over the
 boxes as bars above them, the robot's goal box outlined and the collision sphere
-around the person's hand (``teaming.sim.overlay``). With ``--record trial.mp4``
+around the person's hand (``teaming.viewing.gui``). With ``--record trial.mp4``
 (or ``.gif``, or ``.png`` for one still) it renders the trial headless instead,
-from a fixed camera with PyBullet's software renderer (``teaming.sim.render``).
-Both hook into the trial through ``run_trial``'s ``on_tick`` callback only.
+from a fixed camera with PyBullet's software renderer (``teaming.viewing.recorder``).
+Both hook into the trial through ``run_trial``'s ``on_tick`` callback only; this
+module is the command line and its checks.
 
 Exit status: 0 done; 2 a user's mistake (config, participant, condition, output
 path, missing video extra, no display for the GUI), one line on stderr.
@@ -15,39 +16,21 @@ path, missing video extra, no display for the GUI), one line on stderr.
 from __future__ import annotations
 
 import argparse
-import ctypes
-import ctypes.util
 import difflib
 import math
 import os
 import sys
-import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import Any
 
-from teaming.arguments import participant_index
-
-if TYPE_CHECKING:
-    from teaming.sim.render import Camera, CameraPreset, VideoWriter
+from teaming.arguments import OneLineParser, integer, participant_index
 
 PROG = "python -m teaming.view"
 
 
 class UserError(Exception):
     """A mistake in the command line or its environment; ``str()`` is the one line to print."""
-
-
-class StopTrial(Exception):
-    """Raised from the ``on_tick`` callback to end the trial early (``--max-seconds``)."""
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _positive_float(text: str) -> float:
@@ -78,13 +61,6 @@ def _pixels(text: str) -> int:
     if not 16 <= value <= 4096:
         raise argparse.ArgumentTypeError(f"{value}: expected between 16 and 4096 pixels")
     return value
-
-
-def _seed(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
 def import_pybullet_quietly() -> None:
@@ -122,7 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="participant index, 0-based (below [study] participants)")
     parser.add_argument("--condition", "-c", required=True, metavar="C",
                         help="scheduler to run, a registered name such as fixed, plan or policy")
-    parser.add_argument("--seed", type=_seed, metavar="S", help="study seed ([study] seed)")
+    parser.add_argument("--seed", type=integer, metavar="S", help="study seed ([study] seed)")
     parser.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
                         help="GUI: simulated seconds per wall-clock second (default 1, real time)")
     parser.add_argument("--hold-s", type=_non_negative_float, default=3.0, metavar="S",
@@ -147,39 +123,12 @@ def build_parser() -> argparse.ArgumentParser:
 # --- checks before any trial runs ----------------------------------------------------------------
 
 
-def display_problem(environ: dict[str, str] | None = None) -> str | None:
-    """Why the PyBullet GUI cannot open here, as one line; None if it can (or we cannot tell).
-
-    On Linux the GUI needs an X display: DISPLAY set and an X server answering on it
-    (PyBullet itself ends the process when it cannot connect, so ask first).
-    """
-    environ = os.environ if environ is None else environ
-    if not sys.platform.startswith("linux"):
-        return None
-    display = environ.get("DISPLAY", "")
-    hint = "run it under a virtual display (xvfb-run -a python -m teaming.view ...) or record headless with --record trial.mp4"
-    if not display:
-        return f"no display for the PyBullet GUI (DISPLAY is not set): {hint}"
-    name = ctypes.util.find_library("X11")
-    if name is None:
-        return f"the PyBullet GUI needs libX11, which is not installed: {hint}"
-    x11 = ctypes.CDLL(name)
-    x11.XOpenDisplay.restype = ctypes.c_void_p
-    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
-    handle = x11.XOpenDisplay(display.encode())
-    if not handle:
-        return f"cannot open the X display DISPLAY={display!r} for the PyBullet GUI: {hint}"
-    x11.XCloseDisplay(handle)
-    return None
-
-
 def check_output(path: Path, width_px: int, height_px: int) -> str:
     """The format of ``--record PATH`` after checking suffix, packages, frame size and folder.
 
     Raises UserError (one line) for any of them.
     """
-    from teaming.sim.render import VideoUnavailable, check_video_support, even_size_required, video_format
+    from teaming.viewing.video import VideoUnavailable, check_video_support, even_size_required, video_format
 
     try:
         fmt = video_format(path)
@@ -242,144 +191,6 @@ def check_trial(config: Any, participant: int, condition: str) -> None:
                         f"{', '.join(names)}")
 
 
-# --- the on_tick callbacks ------------------------------------------------------------------------
-
-
-@dataclass
-class Pacer:
-    """Keeps simulated time ``speed`` times as fast as the wall clock by sleeping.
-
-    ``wait(t_s)`` returns the seconds slept. Ticks are never skipped: after a
-    tick that ran late the next ones do not sleep until the schedule is met again.
-    """
-
-    speed: float = 1.0
-    clock: Callable[[], float] = time.perf_counter
-    sleep: Callable[[float], None] = time.sleep
-    _start: tuple[float, float] | None = field(default=None, init=False, repr=False)
-
-    def wait(self, t_s: float) -> float:
-        """Sleep until the wall clock reaches simulated time ``t_s``; return the seconds slept."""
-        now = self.clock()
-        if self._start is None:
-            self._start = (now, t_s)
-            return 0.0
-        wall0, t0 = self._start
-        ahead = wall0 + (t_s - t0) / self.speed - now
-        if ahead > 0:
-            self.sleep(ahead)
-            return ahead
-        return 0.0
-
-
-def end_time_s(config: Any, max_seconds: float | None) -> float:
-    """Simulated time at which watching ends: ``max_seconds`` or the trial's time limit."""
-    limit = float(config.episode.time_limit_s)
-    return limit if max_seconds is None else min(limit, max_seconds)
-
-
-def _at_end(t_s: float, end_s: float) -> bool:
-    # The first tick ending at or after ``end_s`` is the last one watched.
-    return t_s >= end_s - 1e-6
-
-
-class Recorder:
-    """``on_tick`` callback rendering frames headless: one whenever :func:`frames_due` goes up.
-
-    Frame j shows the end of the tick during which instant j / fps falls. It
-    stops (StopTrial) at the first tick ending at or after ``end_s``, so a
-    recording holds ``ceil(D * fps)`` frames, D = ``end_s`` or the trial's
-    duration if shorter; a ``.png`` holds the last frame only.
-    """
-
-    def __init__(self, writer: VideoWriter, camera: Camera, fps: float, end_s: float, control_dt_s: float,
-                 threshold_m: float, title: str = "", overlay: bool = True, progress: Any = None):
-        if fps > 1.0 / control_dt_s + 1e-9:
-            raise ValueError(f"--fps {fps:g}: expected at most the control rate {1.0 / control_dt_s:g} Hz")
-        self.writer, self.camera, self.fps = writer, camera, fps
-        self.end_s, self.control_dt_s, self.threshold_m = end_s, control_dt_s, threshold_m
-        self.title, self.overlay, self.progress = title, overlay, progress
-        self.still = writer.format == "png"
-        self.last_t_s = 0.0
-
-    def frame(self, tick: Any) -> Any:
-        """The frame of ``tick``: the rendered world with the overlay drawn on it."""
-        from teaming.sim.overlay import annotate_frame, overlay_state
-
-        image = self.camera.render(tick.world.client)
-        if self.overlay:
-            image = annotate_frame(image, overlay_state(tick, self.threshold_m), self.camera, self.title)
-        return image
-
-    def __call__(self, tick: Any) -> None:
-        from teaming.sim.render import frames_due
-
-        t_s = float(tick.t_s)
-        last = _at_end(t_s, self.end_s)
-        if self.still:
-            if last or tick.task.done:
-                self.writer.append(self.frame(tick))
-        elif self.writer.n_frames < frames_due(min(t_s, self.end_s), self.fps):
-            self.writer.append(self.frame(tick))
-        if self.progress is not None:
-            self.progress.update(t_s - self.last_t_s)
-        self.last_t_s = t_s
-        if last and not tick.task.done:
-            raise StopTrial
-
-
-class GuiViewer:
-    """``on_tick`` callback for the PyBullet GUI: overlay debug items, paced to ``speed`` x real time."""
-
-    def __init__(self, preset: CameraPreset, speed: float, end_s: float, control_dt_s: float,
-                 threshold_m: float, title: str = "", hold_s: float = 3.0, pacer: Pacer | None = None):
-        self.preset, self.end_s, self.control_dt_s = preset, end_s, control_dt_s
-        self.threshold_m, self.title, self.hold_s = threshold_m, title, max(0.0, hold_s)
-        self.pacer = pacer or Pacer(speed)
-        self.overlay: Any = None
-        self.played: tuple[float, float, float, float] | None = None  # first / last (wall s, trial s)
-
-    def achieved_speed(self) -> float:
-        """Trial seconds shown per wall-clock second from the first tick to the last (nan before two)."""
-        if self.played is None or self.played[2] <= self.played[0]:
-            return float("nan")
-        wall0, t0, wall1, t1 = self.played
-        return (t1 - t0) / (wall1 - wall0)
-
-    def _open(self, client: int) -> None:
-        import pybullet
-
-        from teaming.sim.overlay import GuiOverlay
-        from teaming.sim.render import place_gui_camera
-
-        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=client)
-        # Shadows double the GUI's rendering, and every debug call waits for a rendered frame.
-        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_SHADOWS, 0, physicsClientId=client)
-        place_gui_camera(self.preset, client)
-        self.overlay = GuiOverlay(client, self.title)
-
-    def __call__(self, tick: Any) -> None:
-        from teaming.sim.overlay import overlay_state
-
-        client = tick.world.client
-        if self.overlay is None:
-            self._open(client)
-            human = getattr(tick.world, "human", None)
-            if human is not None:
-                self.overlay.attach_sphere(human.body_id, human.hand_link_index, tick.hand_position)
-        self.overlay.update(overlay_state(tick, self.threshold_m))
-        self.pacer.wait(float(tick.t_s))
-        now = self.pacer.clock()
-        first = self.played[:2] if self.played is not None else (now, float(tick.t_s))
-        self.played = (*first, now, float(tick.t_s))
-        last = _at_end(float(tick.t_s), self.end_s)
-        if last or tick.task.done:
-            self.overlay.flush_all()
-            self.pacer.sleep(self.hold_s)
-        if last and not tick.task.done:
-            raise StopTrial
-
-
 # --- running ---------------------------------------------------------------------------------------
 
 
@@ -392,7 +203,9 @@ def record(config: Any, args: argparse.Namespace, fmt: str) -> str:
     from tqdm import tqdm
 
     from teaming.episode import run_trial
-    from teaming.sim.render import CAMERA_PRESETS, Camera, VideoWriter
+    from teaming.sim.render import CAMERA_PRESETS, Camera
+    from teaming.viewing.recorder import Recorder, StopTrial, end_time_s
+    from teaming.viewing.video import VideoWriter
 
     control_dt_s = 1.0 / float(config.episode.control_hz)
     if args.fps > float(config.episode.control_hz) + 1e-9:
@@ -422,6 +235,8 @@ def watch(config: Any, args: argparse.Namespace) -> str:
     from teaming.episode import run_trial
     from teaming.sim.render import CAMERA_PRESETS
     from teaming.sim.world import GuiUnavailableError
+    from teaming.viewing.gui import GuiViewer
+    from teaming.viewing.recorder import StopTrial, end_time_s
 
     control_dt_s = 1.0 / float(config.episode.control_hz)
     end_s = end_time_s(config, args.max_seconds)
@@ -456,6 +271,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.record is not None:
             fmt = check_output(args.record, args.width, args.height)
         else:
+            from teaming.viewing.gui import display_problem
+
             problem = display_problem()
             if problem is not None:
                 raise UserError(problem)

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from teaming.sim.overlay import (
+from teaming.viewing.overlay import (
     COLLISION_COLOUR,
     SAFE_COLOUR,
     OverlayState,
@@ -27,8 +27,10 @@ from teaming.sim.overlay import (
     rgb255,
     sphere_wireframe,
 )
-from teaming.sim.render import CAMERA_PRESETS, Camera, CameraPreset, VideoWriter, frames_due
-from teaming.view import Pacer, Recorder, StopTrial, display_problem
+from teaming.sim.render import CAMERA_PRESETS, Camera, CameraPreset
+from teaming.viewing.gui import Pacer, display_problem
+from teaming.viewing.recorder import Recorder, StopTrial
+from teaming.viewing.video import VideoWriter, frames_due
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -334,7 +336,7 @@ class DebugCalls:
 
 
 def test_gui_overlay_reuses_its_items_and_rations_text_updates(monkeypatch) -> None:
-    import teaming.sim.overlay as overlay
+    import teaming.viewing.overlay as overlay
 
     calls = DebugCalls()
     monkeypatch.setattr(overlay, "pybullet", calls)
@@ -438,11 +440,11 @@ def test_a_users_mistake_exits_2_with_one_line(tmp_path: Path, case: str, expect
 def test_a_missing_video_extra_names_the_install(tmp_path: Path, monkeypatch, capsys) -> None:
     import importlib.util
 
-    import teaming.sim.render as render
+    import teaming.viewing.video as video
     from teaming.view import main
 
     real = importlib.util.find_spec
-    monkeypatch.setattr(render.importlib.util, "find_spec",
+    monkeypatch.setattr(video.importlib.util, "find_spec",
                         lambda name, *a: None if name == "imageio_ffmpeg" else real(name, *a))
     assert main(record_args(tmp_path / "t.mp4")) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -450,7 +452,7 @@ def test_a_missing_video_extra_names_the_install(tmp_path: Path, monkeypatch, ca
 
 
 def test_a_sphere_on_the_hand_link_needs_no_redraw_until_its_colour_changes(monkeypatch) -> None:
-    import teaming.sim.overlay as overlay
+    import teaming.viewing.overlay as overlay
 
     calls = DebugCalls()
     monkeypatch.setattr(overlay, "pybullet", calls)
@@ -467,7 +469,7 @@ def test_a_sphere_on_the_hand_link_needs_no_redraw_until_its_colour_changes(monk
 
 
 def test_the_sphere_anchor_is_the_hand_point_in_the_links_inertial_frame() -> None:
-    from teaming.sim.overlay import GuiOverlay
+    from teaming.viewing.overlay import GuiOverlay
 
     cid = pybullet.connect(pybullet.DIRECT)
     try:
@@ -520,7 +522,7 @@ def test_a_results_folder_gives_the_config(tmp_path: Path) -> None:
 
 
 def test_gui_viewer_paces_holds_and_stops(client, monkeypatch) -> None:
-    from teaming.view import GuiViewer
+    from teaming.viewing.gui import GuiViewer
 
     calls = DebugCalls()
     for name in ("addUserDebugLine", "addUserDebugText"):

@@ -7,14 +7,15 @@ collision threshold (the paper's 8 cm) around the person's hand, red while the
 robot's end effector is inside it. Two backends draw the same
 :class:`OverlayState`: :class:`GuiOverlay` as PyBullet debug items in the GUI,
 :func:`annotate_frame` with Pillow on a headless frame (debug items are not
-rendered by the software renderer).
+rendered by the software renderer). :func:`overlay_state` reads one
+``teaming.episode.Tick``; this package sits above the episode.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pybullet
@@ -22,6 +23,9 @@ from numpy.typing import NDArray
 
 from teaming.sim.render import Camera
 from teaming.sim.colours import box_colour_hex
+
+if TYPE_CHECKING:
+    from teaming.episode import Tick
 OUTLINE_COLOUR = "#404040"
 
 GOAL_COLOUR = "#ffd700"
@@ -93,7 +97,7 @@ class OverlayState:
         return centre + np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
 
 
-def overlay_state(tick: Any, threshold_m: float) -> OverlayState:
+def overlay_state(tick: Tick, threshold_m: float) -> OverlayState:
     """The overlay of one ``teaming.episode.Tick`` (its world, task, command and decision)."""
     command = tick.command
     belief = None if command.belief is None else np.asarray(command.belief, dtype=float).copy()

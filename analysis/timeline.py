@@ -5,17 +5,15 @@ the collision threshold (the paper's 8 cm, "Human-Robot Teaming Experiment",
 Metrics), who works on which box (robot goal; person tying, waiting, heading),
 and the person's idle stretches shaded (``teaming.metrics.idle_flags``, the rule
 the idle metric counts). Reads ``RESULTS_DIR/steps/<participant>-<condition>``
-(``.parquet`` or ``.csv.gz``) and the thresholds in ``RESULTS_DIR/manifest.json``.
+(``.parquet`` or ``.csv.gz``) and the thresholds in ``RESULTS_DIR/manifest.json``
+(:mod:`analysis.steps`); the intervals come from :mod:`analysis.intervals`.
 CLI: ``python -m analysis.timeline RESULTS_DIR --participant P --condition C [-o PNG]``.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import importlib.util
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -28,24 +26,16 @@ from matplotlib import patheffects  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
 
 from analysis import cli  # noqa: E402
-from analysis.load import ResultsError, config_section, read_manifest  # noqa: E402
+from analysis.intervals import belief_columns, completion_events, n_boxes_of, tick_spans, work_intervals  # noqa: E402
+from analysis.load import ResultsError, read_manifest  # noqa: E402
+from analysis.steps import control_dt_s, metrics_config, read_steps, steps_path  # noqa: E402
 from teaming.arguments import participant_index  # noqa: E402
 from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
 from teaming.sim.colours import box_colour_hex  # noqa: E402
 
 PROG = "python -m analysis.timeline"
-
-STEPS_SUFFIXES: tuple[str, ...] = (".parquet", ".csv.gz")
-"""Suffixes of a trial's steps file, in the order they are looked for."""
-
-REQUIRED_COLUMNS: tuple[str, ...] = (
-    "t_s", "distance_m", "hand_speed_mps", "human_activity", "human_goal_box",
-    "human_tying_box", "robot_goal_box", "n_tied", "n_stamped", "human_done", "robot_done",
-)
-"""Per-tick log columns the timeline reads (docs/interfaces.md lists them all)."""
 
 FIGURE_SIZE_IN = (10.0, 7.5)
 """Width and height of the figure, inches."""
@@ -62,192 +52,6 @@ LANE_STYLE: dict[str, dict[str, Any]] = {
 
 IDLE_COLOUR = "#9ecae1"
 COLLISION_COLOUR = "#d62728"
-
-
-@dataclass(frozen=True)
-class Interval:
-    """A stretch of time during which ``who`` works on, or heads for, box ``box``.
-
-    ``kind``: "robot" (the robot's goal box), "tying", "waiting" or "heading"
-    (the person's); ``start_s`` / ``end_s`` in trial time, seconds.
-    """
-
-    box: int
-    kind: str
-    start_s: float
-    end_s: float
-
-
-def runs(values: NDArray[Any]) -> list[tuple[Any, int, int]]:
-    """Maximal runs of equal values as ``(value, first_index, stop_index)``, NaN runs skipped.
-
-    ``values``: (n_ticks,); ``stop_index`` is one past the run's last tick.
-    """
-    values = np.asarray(values)
-    if values.size == 0:
-        return []
-    if values.dtype.kind == "f":
-        missing = np.isnan(values)
-        same = (values[1:] == values[:-1]) | (missing[1:] & missing[:-1])
-    else:
-        missing = np.zeros(values.shape, dtype=bool)
-        same = values[1:] == values[:-1]
-    starts = np.r_[0, np.flatnonzero(~same) + 1]
-    stops = np.r_[starts[1:], values.size]
-    return [(values[s], int(s), int(e)) for s, e in zip(starts, stops) if not missing[s]]
-
-
-def tick_spans(flags: NDArray[np.bool_], t_s: NDArray[np.float64], dt_s: float) -> list[tuple[float, float]]:
-    """The runs of True in ``flags`` as ``(start_s, end_s)``; tick i covers ``[t_s[i] - dt_s, t_s[i]]``.
-
-    ``flags`` and ``t_s``: (n_ticks,).
-    """
-    flags = np.asarray(flags, dtype=bool)
-    return [(float(t_s[s] - dt_s), float(t_s[e - 1])) for value, s, e in runs(flags) if value]
-
-
-def _person_kind(activity: NDArray[Any]) -> NDArray[Any]:
-    kind = np.full(activity.shape, "heading", dtype=object)
-    kind[activity == "tie"] = "tying"
-    kind[activity == "wait"] = "waiting"
-    return kind
-
-
-def work_intervals(log: pd.DataFrame, dt_s: float) -> list[Interval]:
-    """Who works on which box, as intervals: the robot from ``robot_goal_box``; the person
-    from ``human_tying_box`` (tying) and ``human_goal_box`` (waiting / heading otherwise).
-
-    ``dt_s``: the control period, s. Sorted by start time, then box.
-    """
-    t_s = log["t_s"].to_numpy(dtype=float)
-    intervals = []
-    robot = log["robot_goal_box"].to_numpy(dtype=float)
-    for box, s, e in runs(robot):
-        intervals.append(Interval(int(box), "robot", float(t_s[s] - dt_s), float(t_s[e - 1])))
-    tying = log["human_tying_box"].to_numpy(dtype=float)
-    goal = log["human_goal_box"].to_numpy(dtype=float)
-    person_box = np.where(np.isfinite(tying), tying, goal)
-    kind = np.where(np.isfinite(tying), "tying", _person_kind(log["human_activity"].to_numpy()))
-    # A run is one box with one kind of work: encode the pair as one number per tick.
-    kind_code = {"tying": 0, "waiting": 1, "heading": 2}
-    code = person_box * 3 + np.array([kind_code[k] for k in kind], dtype=float)
-    for value, s, e in runs(code):
-        box, k = divmod(int(value), 3)
-        intervals.append(Interval(box, ("tying", "waiting", "heading")[k], float(t_s[s] - dt_s), float(t_s[e - 1])))
-    return sorted(intervals, key=lambda i: (i.start_s, i.box, i.kind))
-
-
-def completion_events(log: pd.DataFrame, count_column: str, box_column: str) -> list[tuple[float, int | None]]:
-    """``(t_s, box)`` at each tick where ``count_column`` (n_tied / n_stamped) goes up.
-
-    ``box`` is that tick's ``box_column`` (the box being tied / the robot's goal),
-    or the previous tick's when that one is empty, None if both are.
-    """
-    count = log[count_column].to_numpy(dtype=float)
-    boxes = log[box_column].to_numpy(dtype=float)
-    t_s = log["t_s"].to_numpy(dtype=float)
-    events = []
-    previous = np.r_[0.0, count[:-1]]
-    for i in np.flatnonzero(count > previous):
-        for j in (i, i - 1):
-            if j >= 0 and np.isfinite(boxes[j]):
-                events.append((float(t_s[i]), int(boxes[j])))
-                break
-        else:
-            events.append((float(t_s[i]), None))
-    return events
-
-
-def belief_columns(log: pd.DataFrame) -> list[str]:
-    """``belief_0 .. belief_{n-1}`` in box order."""
-    cols = [c for c in log.columns if c.startswith("belief_") and c[len("belief_"):].isdigit()]
-    return sorted(cols, key=lambda c: int(c[len("belief_"):]))
-
-
-def n_boxes_of(log: pd.DataFrame) -> int:
-    """The number of boxes: the belief columns, else one more than the highest box seen."""
-    n = len(belief_columns(log))
-    seen = pd.concat([log[c] for c in ("robot_goal_box", "human_goal_box", "human_tying_box")]).dropna()
-    return max(n, int(seen.max()) + 1 if len(seen) else 0, 1)
-
-
-# --- reading a results folder ------------------------------------------------------------------
-
-
-def metrics_config(manifest: dict[str, Any]) -> MetricsConfig:
-    """The study's ``[metrics]`` thresholds from the manifest's resolved config (defaults if absent)."""
-    table = config_section(manifest, "metrics")
-    known = {f.name for f in dataclasses.fields(MetricsConfig)}
-    try:
-        return MetricsConfig(**{k: v for k, v in table.items() if k in known})
-    except (TypeError, ValueError) as error:
-        raise ResultsError(f"manifest.json: [metrics]: {error}") from None
-
-
-def control_dt_s(manifest: dict[str, Any], log: pd.DataFrame) -> float:
-    """The control period, s: ``1 / [episode] control_hz`` of the manifest, else the log's tick spacing."""
-    control_hz = config_section(manifest, "episode").get("control_hz")
-    if control_hz:
-        return 1.0 / float(control_hz)
-    t_s = log["t_s"].to_numpy(dtype=float)
-    if t_s.size >= 2:
-        return float(np.median(np.diff(t_s)))
-    if t_s.size == 1 and t_s[0] > 0:
-        return float(t_s[0])
-    raise ResultsError("cannot tell the control period: no [episode] control_hz in manifest.json and fewer than 2 ticks")
-
-
-def _trial_keys(steps_dir: Path) -> list[str]:
-    keys = set()
-    for path in steps_dir.iterdir() if steps_dir.is_dir() else ():
-        for suffix in STEPS_SUFFIXES:
-            if path.name.endswith(suffix) and not path.name.startswith("."):
-                keys.add(path.name[: -len(suffix)])
-    return sorted(keys)
-
-
-def steps_path(results_dir: Path, participant: int, condition: str) -> Path:
-    """The steps file of trial ``<participant>-<condition>``; ResultsError naming the trials there if absent."""
-    results_dir = Path(results_dir)
-    if not results_dir.is_dir():
-        raise ResultsError(f"{results_dir}: no such results folder")
-    steps_dir = results_dir / "steps"
-    key = f"{participant}-{condition}"
-    for suffix in STEPS_SUFFIXES:
-        path = steps_dir / f"{key}{suffix}"
-        if path.is_file():
-            return path
-    keys = _trial_keys(steps_dir)
-    shown = ", ".join(keys[:12]) + (", ..." if len(keys) > 12 else "")
-    found = f"trials there: {shown}" if keys else "it holds no steps files"
-    raise ResultsError(f"{steps_dir}: no per-tick log of participant {participant}, condition {condition!r} "
-                       f"({key}.parquet or {key}.csv.gz); {found}")
-
-
-def read_steps(path: Path) -> pd.DataFrame:
-    """A trial's per-tick log (docs/interfaces.md columns); ResultsError if unreadable or incomplete."""
-    path = Path(path)
-    if path.name.endswith(".parquet") and importlib.util.find_spec("pyarrow") is None:
-        raise ResultsError(f'{path}: reading it needs pyarrow (pip install "teaming[parquet]")')
-    try:
-        log = pd.read_parquet(path) if path.name.endswith(".parquet") else pd.read_csv(path)
-    except Exception as error:  # a damaged file: any reader error becomes one line
-        raise ResultsError(f"{path}: cannot read the per-tick log ({type(error).__name__}: {error})") from None
-    missing = [c for c in REQUIRED_COLUMNS if c not in log.columns]
-    if missing:
-        raise ResultsError(f"{path}: missing column(s) {', '.join(missing)}")
-    if log.empty:
-        raise ResultsError(f"{path}: the per-tick log has no rows")
-    for name in ("human_done", "robot_done"):
-        column = log[name]
-        if not pd.api.types.is_bool_dtype(column):
-            log[name] = column.astype("string").str.strip().str.lower().isin({"true", "1"})
-    log["human_activity"] = log["human_activity"].astype(str)
-    return log
-
-
-# --- drawing -----------------------------------------------------------------------------------
-
 
 def _shade(ax: Axes, spans: Sequence[tuple[float, float]], colour: str, alpha: float) -> None:
     for start, end in spans:

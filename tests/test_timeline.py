@@ -1,4 +1,4 @@
-"""analysis.timeline: interval extraction against brute force, idle shading from the metric's
+"""analysis.timeline, .intervals, .steps: interval extraction against brute force, idle shading from the metric's
 rule, and the CLI writing a PNG from a tiny results folder (or one error line, status 2)."""
 
 from __future__ import annotations
@@ -15,20 +15,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 from PIL import Image
 
-from analysis.timeline import (
-    DPI,
-    FIGURE_SIZE_IN,
-    Interval,
-    completion_events,
-    control_dt_s,
-    default_output,
-    main,
-    metrics_config,
-    runs,
-    tick_spans,
-    work_intervals,
-    write_timeline,
-)
+from analysis.intervals import Interval, completion_events, runs, tick_spans, work_intervals
+from analysis.steps import control_dt_s, metrics_config
+from analysis.timeline import DPI, FIGURE_SIZE_IN, default_output, main, write_timeline
 from teaming.metrics import MetricsConfig, idle_flags
 
 REPO = Path(__file__).resolve().parents[1]

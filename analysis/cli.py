@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from analysis.load import ResultsError
+from analysis.load import Results, ResultsError
 from teaming import paper
 from teaming.arguments import OneLineParser
 
@@ -43,6 +43,13 @@ def parser(prog: str, description: str) -> OneLineParser:
         help="comma-separated metrics to analyse (default: the paper's teaming metrics and those beyond it found in the data)",
     )
     return p
+
+
+def warn_if_unfinished(prog: str, results: Results) -> None:
+    """One stderr line when ``results``' study is not finished (status, planned trials, failures)."""
+    note = results.unfinished_note()
+    if note is not None:
+        print(f"{prog}: warning: {note}", file=sys.stderr)
 
 
 def run(prog: str, body: Callable[[], None]) -> int:

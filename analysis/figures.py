@@ -136,8 +136,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     def run() -> None:
-        analysis = analyse(load_results(args.results_dir), args.alpha, args.metrics)
-        paths = make_figures(analysis)
+        results = load_results(args.results_dir)
+        cli.warn_if_unfinished(parser.prog, results)
+        paths = make_figures(analyse(results, args.alpha, args.metrics))
         print(f"wrote {len(paths)} figures in {paths[0].parent}" if paths else "no figures: no metric to plot")
 
     return cli.run(parser.prog, run)

@@ -57,6 +57,20 @@ class Results:
         """The study's ``[study] scenario`` (see :func:`scenario_of`)."""
         return scenario_of(self.manifest)
 
+    @property
+    def unfinished(self) -> str | None:
+        """Why the study is not finished (see :func:`unfinished_reason`), None if it is."""
+        return unfinished_reason(self.manifest, len(self.episodes))
+
+    def unfinished_note(self) -> str | None:
+        """One sentence for the top of a report (and stderr) when the study is not finished, else None."""
+        reason = self.unfinished
+        if reason is None:
+            return None
+        n = len(self.episodes)
+        return (f"{self.path}: the study is not finished ({reason}); "
+                f"the analysis covers the {n} trial{'s' if n != 1 else ''} with results only")
+
 
 def read_manifest(results_dir: Path) -> dict[str, Any]:
     """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
@@ -109,6 +123,42 @@ def flat_config(manifest: dict[str, Any]) -> dict[tuple[str, str], Any]:
     return flat
 
 
+FINISHED_STATUS = "complete"
+"""The manifest ``status`` of a study whose every trial ran (``running``, ``interrupted``,
+``incomplete`` are not)."""
+
+
+def planned_trials(manifest: dict[str, Any]) -> int | None:
+    """Trials the study planned: ``[study] participants`` x its conditions (None if the manifest does not say)."""
+    study = config_section(manifest, "study")
+    participants = manifest.get("participants", study.get("participants"))
+    conditions = manifest.get("conditions", study.get("conditions"))
+    if isinstance(participants, bool) or not isinstance(participants, int) or not isinstance(conditions, list):
+        return None
+    return participants * len(conditions)
+
+
+def unfinished_reason(manifest: dict[str, Any], n_results: int) -> str | None:
+    """Why the manifest's study is not finished, as a clause ("status 'running'; 4 of 6 planned
+    trials have results; 1 trial failed"), or None when it is finished or there is no manifest.
+
+    ``n_results``: the trials with a row in ``episodes.csv``.
+    """
+    if not manifest:
+        return None
+    reasons = []
+    status = manifest.get("status")
+    if status is not None and status != FINISHED_STATUS:
+        reasons.append(f"status {status!r}")
+    planned = planned_trials(manifest)
+    if planned is not None and n_results < planned:
+        reasons.append(f"{n_results} of {planned} planned trials have results")
+    failed = sum(1 for t in manifest.get("trials") or () if isinstance(t, dict) and t.get("error"))
+    if failed:
+        reasons.append(f"{failed} trial{'s' if failed != 1 else ''} failed")
+    return "; ".join(reasons) or None
+
+
 def _read_episodes(path: Path) -> tuple[pd.DataFrame, str]:
     parquet, csv = path / "episodes.parquet", path / "episodes.csv"
     have_pyarrow = importlib.util.find_spec("pyarrow") is not None
@@ -135,6 +185,31 @@ def _as_bool(column: pd.Series, name: str, source: str) -> pd.Series:
     return text.isin(_TRUE).where(text.notna()).astype("boolean")
 
 
+def metric_columns(episodes: pd.DataFrame, manifest: dict[str, Any]) -> list[str]:
+    """The columns of ``episodes`` that must hold numbers: the manifest's ``metric_names``
+    (every column but participant and condition without a manifest), true/false ones excepted."""
+    names = manifest.get("metric_names")
+    if not isinstance(names, list):
+        names = [c for c in episodes.columns if c not in ("participant", "condition")]
+    return [str(c) for c in names if c in episodes.columns and c not in BOOL_COLUMNS]
+
+
+def check_numeric(episodes: pd.DataFrame, columns: list[str], source: str) -> None:
+    """ResultsError naming the first cell of ``columns`` that is neither a number nor empty.
+
+    The row counts the file's data rows from 1 (in a CSV it is on line row + 1).
+    """
+    for name in columns:
+        column = episodes[name]
+        if pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
+            continue
+        bad = pd.to_numeric(column, errors="coerce").isna() & column.notna()
+        if bad.any():
+            i = int(bad.to_numpy().argmax())
+            who = f" (participant {episodes['participant'].iloc[i]}, condition {episodes['condition'].iloc[i]})"
+            raise ResultsError(f"{source}: row {i + 1}{who}, column {name}: {column.iloc[i]!r} is not a number")
+
+
 def load_results(path: str | Path) -> Results:
     """The results folder at ``path`` (see :class:`Results`); raises :class:`ResultsError`.
 
@@ -155,6 +230,7 @@ def load_results(path: str | Path) -> Results:
         raise ResultsError(f"{path / source}: missing column(s) {', '.join(missing)}")
     if episodes.empty:
         raise ResultsError(f"{path / source}: no trials (every trial failed, or the study has not run)")
+    check_numeric(episodes, metric_columns(episodes, manifest), str(path / source))
     participant = pd.to_numeric(episodes["participant"], errors="coerce")
     if participant.isna().any() or not (participant == participant.round()).all():
         raise ResultsError(f"{path / source}: column participant must hold whole numbers")

@@ -124,7 +124,11 @@ def _header(analysis: Analysis) -> list[str]:
 
 def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -> list[Block]:
     """The report page as document blocks; ``figures`` are linked relative to ``page_dir``."""
-    blocks: list[Block] = [Heading(f"Study report: {analysis.results.name}", 1), BulletList(tuple(_header(analysis)))]
+    blocks: list[Block] = [Heading(f"Study report: {analysis.results.name}", 1)]
+    note = analysis.results.unfinished_note()
+    if note is not None:
+        blocks.append(Paragraph(f"Warning: {note}."))
+    blocks.append(BulletList(tuple(_header(analysis))))
 
     blocks.append(Heading("How this study compares with the paper", 2))
     scenario = analysis.results.scenario
@@ -192,7 +196,11 @@ def report(results_dir: str | Path, alpha: float = paper.ALPHA, metrics: Sequenc
 
     Raises :class:`analysis.load.ResultsError` for a folder it cannot read.
     """
-    analysis = analyse(load_results(results_dir), alpha, metrics)
+    return write_report(analyse(load_results(results_dir), alpha, metrics))
+
+
+def write_report(analysis: Analysis) -> Path:
+    """Writes the report of ``analysis`` (see :func:`report`) into its results folder; returns the report.md path."""
     write_stats(analysis)
     figures = make_figures(analysis)
     folder = analysis.results.path
@@ -209,7 +217,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     def run() -> None:
-        path = report(args.results_dir, args.alpha, args.metrics)
+        results = load_results(args.results_dir)
+        cli.warn_if_unfinished(parser.prog, results)
+        path = write_report(analyse(results, args.alpha, args.metrics))
         print(f"wrote {path} and {path.with_suffix('.html').name}")
 
     return cli.run(parser.prog, run)

@@ -8,6 +8,7 @@ Reads results folders only; never runs the simulation.
 
 from __future__ import annotations
 
+import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -15,13 +16,16 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import TEAMING_SCENARIO, Results, ResultsError, load_results
+from analysis.load import TEAMING_SCENARIO, Results, ResultsError, flat_config, load_results
 from analysis.study_analysis import analyse
 from analysis.verdicts import verdict_table
 
 TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
                    "total_duration_s", "idle_s")
 """The columns of the per-seed table for a gift-wrap study (the paper's table)."""
+
+SEED_KEY = ("study", "seed")
+"""The one config key in which the folders of one study over several seeds may differ."""
 
 
 def cell(values: pd.Series) -> str:
@@ -33,6 +37,38 @@ def cell(values: pd.Series) -> str:
         return f"{int(values.sum())}/{len(values)}"
     mean, sd = float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else float("nan")
     return f"{mean:.3g} ({sd:.2g})"
+
+
+def _shown(value: object) -> str:
+    return json.dumps(value)
+
+
+def study_difference(first: Results, other: Results) -> str | None:
+    """Where ``other`` is not the same study as ``first`` (its scenario, then the first config key
+    that differs, [study] seed apart), as "[section] key: A in the first, B in the second"; None if the same."""
+    if first.scenario != other.scenario:
+        return f"[study] scenario: {_shown(first.scenario)} in the first, {_shown(other.scenario)} in the second"
+    # An empty table ({}) is no key of its own here: a key only the other folder has is "missing".
+    a, b = ({k: v for k, v in flat_config(r.manifest).items() if k[1] or v != {}} for r in (first, other))
+    for key in [*a, *(k for k in b if k not in a)]:
+        if key == SEED_KEY:
+            continue
+        if key not in a or key not in b or a[key] != b[key]:
+            section, name = key
+            old = _shown(a[key]) if key in a else "missing"
+            new = _shown(b[key]) if key in b else "missing"
+            return f"[{section}] {name}: {old} in the first, {new} in the second"
+    return None
+
+
+def check_same_study(studies: Sequence[Results]) -> None:
+    """ResultsError (one line, naming the two folders and the first differing key) unless every
+    folder holds the same study as the first, seed apart."""
+    for other in studies[1:]:
+        difference = study_difference(studies[0], other)
+        if difference is not None:
+            raise ResultsError(f"{studies[0].path} and {other.path} are not the same study ({difference}); "
+                               "expected folders whose config differs in [study] seed only")
 
 
 def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None) -> pd.DataFrame:
@@ -79,6 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def run() -> None:
         studies = [load_results(path) for path in args.results_dirs]
+        check_same_study(studies)
+        for results in studies:
+            cli.warn_if_unfinished(parser.prog, results)
         print(means_table(studies, args.columns).to_markdown(index=False))
         verdicts = verdicts_table(studies, args.alpha)
         if len(verdicts):

@@ -58,7 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     def run() -> None:
-        analysis = analyse(load_results(args.results_dir), args.alpha, args.metrics)
+        results = load_results(args.results_dir)
+        cli.warn_if_unfinished(parser.prog, results)
+        analysis = analyse(results, args.alpha, args.metrics)
         print(console_text(analysis))
         paths = write_stats(analysis)
         print(f"\nwrote {', '.join(p.name for p in paths)} in {analysis.results.path}")

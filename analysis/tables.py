@@ -144,7 +144,9 @@ def console_text(analysis: Analysis) -> str:
     results = analysis.results
     version = results.manifest.get("version", "?")
     seed = results.manifest.get("seed", "?")
-    lines = [f"{results.path}: {results.name} (teaming {version}, seed {seed})", *describe_sample(analysis), method_line(analysis.alpha), ""]
+    note = results.unfinished_note()
+    lines = [f"{results.path}: {results.name} (teaming {version}, seed {seed})", *([f"Warning: {note}."] if note else []),
+             *describe_sample(analysis), method_line(analysis.alpha), ""]
     for r in analysis.anova.itertuples():
         lines.append(f"{r.metric}: {r.test}")
         means = _means_by_condition(analysis, r.metric)
@@ -171,6 +173,8 @@ def write_stats(analysis: Analysis) -> list[Path]:
         paths.append(folder / "collisions.csv")
         analysis.collisions.counts.to_csv(paths[-1], index=False)
     paths.append(folder / "stats.md")
-    blocks = [Heading(f"Statistics: {analysis.results.name}", 1), *stats_blocks(analysis)]
+    note = analysis.results.unfinished_note()
+    blocks = [Heading(f"Statistics: {analysis.results.name}", 1), *([Paragraph(f"Warning: {note}.")] if note else []),
+              *stats_blocks(analysis)]
     paths[-1].write_text(to_markdown(blocks))
     return paths

@@ -1,4 +1,5 @@
-"""Synthetic results folders for the analysis tests (written under pytest's tmp_path).
+"""Synthetic results folders for the analysis tests (written under pytest's tmp_path), and
+running the analysis CLIs as a user does (a subprocess).
 
 The numbers are drawn to look like a teaming study (policy never collides, fixed
 finishes the robot's work first), with every draw from an explicit Generator.
@@ -7,6 +8,8 @@ finishes the robot's work first), with every draw from an explicit Generator.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from itertools import permutations
 from pathlib import Path
 from typing import Sequence
@@ -14,6 +17,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
+REPO = Path(__file__).resolve().parents[1]
 CONDITIONS = ("fixed", "plan", "policy")
 
 # Condition means of each metric (participant noise is added on top).
@@ -108,3 +112,25 @@ def write_results(
     }
     (folder / "manifest.json").write_text(json.dumps(manifest, indent=1))
     return folder
+
+
+def run(module: str, *args: str) -> subprocess.CompletedProcess:
+    """``python -m module args`` from the repository, as a user runs it (stdout, stderr captured)."""
+    return subprocess.run(
+        [sys.executable, "-m", module, *args],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={"PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg", "PYTHONPATH": str(REPO)},
+    )
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+    """Exit status 2, no traceback, one stderr line holding every one of ``words``."""
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    for word in words:
+        assert word in lines[0], lines[0]

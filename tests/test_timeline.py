@@ -187,6 +187,7 @@ def test_cli_writes_the_png_and_prints_its_path(tmp_path: Path) -> None:
     folder = tiny_results(tmp_path / "results", scripted_log(), key="1-plan")
     result = run_cli(str(folder), "-p", "1", "-c", "plan")
     assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # nothing, not even the pybullet banner
     assert Path(result.stdout.strip()).resolve() == default_output(folder, 1, "plan").resolve()
 
 

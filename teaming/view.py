@@ -63,22 +63,6 @@ def _pixels(text: str) -> int:
     return value
 
 
-def import_pybullet_quietly() -> None:
-    """Import pybullet with its build-time banner (printed on stderr) silenced, so that the
-    errors of this command stay one line."""
-    if "pybullet" in sys.modules:
-        return
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 2)
-            import pybullet  # noqa: F401
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m teaming.view`` (``--help`` documents every option)."""
     from teaming.sim.render import CAMERA_PRESETS, DEFAULT_CAMERA
@@ -265,7 +249,9 @@ def watch(config: Any, args: argparse.Namespace) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status."""
-    import_pybullet_quietly()
+    from teaming.study import import_pybullet_quietly
+
+    import_pybullet_quietly()  # its banner on stderr would make every error two lines
     args = build_parser().parse_args(argv)
     try:
         if args.record is not None:

@@ -12,7 +12,8 @@ from teaming import paper
 from teaming.arguments import OneLineParser
 
 
-def _alpha(value: str) -> float:
+def alpha_level(value: str) -> float:
+    """``--alpha``: a significance level in (0, 1); argparse.ArgumentTypeError otherwise."""
     try:
         alpha = float(value)
     except ValueError:
@@ -22,7 +23,8 @@ def _alpha(value: str) -> float:
     return alpha
 
 
-def _metrics(value: str) -> tuple[str, ...]:
+def metric_names(value: str) -> tuple[str, ...]:
+    """``--metrics``: comma-separated column names, at least one; argparse.ArgumentTypeError otherwise."""
     names = tuple(m.strip() for m in value.split(",") if m.strip())
     if not names:
         raise argparse.ArgumentTypeError(f"{value!r}: expected comma-separated column names of episodes.csv")
@@ -34,11 +36,11 @@ def parser(prog: str, description: str) -> OneLineParser:
     p = OneLineParser(prog=f"python -m {prog}", description=description)
     p.add_argument("results_dir", metavar="RESULTS_DIR", type=Path, help="a results folder written by python -m teaming.run")
     p.add_argument(
-        "--alpha", type=_alpha, default=paper.ALPHA, help=f"significance level (default {paper.ALPHA}, the paper's)"
+        "--alpha", type=alpha_level, default=paper.ALPHA, help=f"significance level (default {paper.ALPHA}, the paper's)"
     )
     p.add_argument(
         "--metrics",
-        type=_metrics,
+        type=metric_names,
         default=None,
         help="comma-separated metrics to analyse (default: the paper's teaming metrics and those beyond it found in the data)",
     )

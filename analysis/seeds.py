@@ -19,6 +19,7 @@ from analysis import cli
 from analysis.load import TEAMING_SCENARIO, Results, ResultsError, flat_config, load_results
 from analysis.study_analysis import analyse
 from analysis.verdicts import verdict_table
+from teaming import paper
 
 TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
                    "total_duration_s", "idle_s")
@@ -108,9 +109,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                                description="Compare one study's results folders over several seeds.")
     parser.add_argument("results_dirs", metavar="RESULTS_DIR", type=Path, nargs="+",
                         help="results folders written by python -m teaming.run")
-    parser.add_argument("--alpha", type=float, default=0.05, help="significance level (default 0.05)")
-    parser.add_argument("--columns", type=lambda s: [c.strip() for c in s.split(",") if c.strip()],
-                        default=None, help="comma-separated metrics (default: the paper's table)")
+    parser.add_argument("--alpha", type=cli.alpha_level, default=paper.ALPHA,
+                        help=f"significance level (default {paper.ALPHA}, the paper's)")
+    parser.add_argument("--columns", type=cli.metric_names, default=None,
+                        help="comma-separated metrics (default: the paper's table)")
     args = parser.parse_args(argv)
 
     def run() -> None:

@@ -21,7 +21,8 @@ def test_help(module: str) -> None:
 
 @pytest.mark.parametrize(
     ("module", "case"),
-    [("analysis.stats", "missing"), ("analysis.figures", "no_episodes"), ("analysis.report", "bad_alpha"), ("analysis.stats", "no_argument")],
+    [("analysis.stats", "missing"), ("analysis.figures", "no_episodes"), ("analysis.report", "bad_alpha"),
+     ("analysis.seeds", "bad_alpha"), ("analysis.stats", "no_argument")],
 )
 def test_user_mistakes_are_one_line_and_status_2(module: str, case: str, tmp_path: Path) -> None:
     if case == "missing":

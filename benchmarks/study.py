@@ -16,7 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from teaming.study import default_jobs, import_pybullet_quietly, run_study  # noqa: E402
+from teaming.sim.quiet_import import import_pybullet_quietly  # noqa: E402
+from teaming.study import default_jobs, run_study  # noqa: E402
 from teaming.config import load_experiment  # noqa: E402
 
 

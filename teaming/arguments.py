@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import typing
 
 
 def integer(text: str) -> int:
@@ -30,3 +31,12 @@ def participant_index(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"{value}: expected a participant index >= 0")
     return value
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose every error is one line on stderr, ``prog: error: ...``, and exit
+    status 2 (argparse's own prints the usage first; ``--help`` still shows it)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        """Print ``message`` as one line and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")

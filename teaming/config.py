@@ -375,10 +375,11 @@ def _reformat(exc: ValueError, table: Mapping[str, Any], sources: _Sources,
 
 
 def _conditions_registered(study: Any, table: Mapping[str, Any], sources: _Sources) -> None:
-    from teaming.scenarios import condition_names
+    from teaming.scenarios import scenario
 
-    names = condition_names(study.scenario)
-    kind = "scheduler" if study.scenario == "gift_wrap" else f"{study.scenario} method"
+    record = scenario(study.scenario)
+    names = record.condition_names()
+    kind = record.condition_kind
     for condition in study.conditions:
         if condition not in names:
             shown = table.get("conditions", list(study.conditions))
@@ -457,11 +458,12 @@ def experiment_from_dict(data: Mapping[str, Any], *, source: str = "<config>",
 
     study_table = data.get("study", {})
     study = parse_table(section_class("study"), study_table, sources=sources, path=("study",))
-    if study.scenario != "gift_wrap" and "conditions" not in study_table:
-        from teaming.scenarios import condition_names
+    from teaming.scenarios import scenario
 
-        # A teleoperation study without a conditions line runs every method of its scenario.
-        study = dataclasses.replace(study, conditions=tuple(condition_names(study.scenario)))
+    record = scenario(study.scenario)
+    if record.all_conditions_by_default and "conditions" not in study_table:
+        # e.g. a teleoperation study without a conditions line runs every method of its scenario.
+        study = dataclasses.replace(study, conditions=record.condition_names())
     _conditions_registered(study, study_table, sources)
     configs: dict[str, Any] = {"study": study}
     for section in SECTIONS:
@@ -558,6 +560,9 @@ def load_experiment(path: Path | None = None,
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(_one_line(f"{label}: not valid TOML: {exc}")) from None
+    if not data:
+        raise ConfigError(f"{label}: the file sets nothing (it is empty or only comments); expected "
+                          "at least a [study] section, or no CONFIG for the paper's study")
     study = data.get("study")
     if isinstance(study, Mapping) and "name" not in study:
         data["study"] = {"name": path.stem, **study}

@@ -50,7 +50,11 @@ class Registry:
         try:
             return classes[name]
         except KeyError:
-            close = difflib.get_close_matches(name, list(classes), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ValueError(f"unknown {self.kind} {name!r}{hint}: expected one of "
-                             f"{', '.join(sorted(classes))}") from None
+            raise unknown_name(self.kind, name, sorted(classes)) from None
+
+
+def unknown_name(kind: str, name: str, names: list[str]) -> ValueError:
+    """The error for a name that is not registered: ``unknown <kind> 'x' (did you mean 'y'?): expected one of ...``."""
+    close = difflib.get_close_matches(name, names, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return ValueError(f"unknown {kind} {name!r}{hint}: expected one of {', '.join(names)}")

@@ -11,7 +11,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import os
+import signal
 import sys
+import typing
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -19,40 +22,68 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from teaming.arguments import integer, positive_integer
+from teaming.arguments import OneLineParser, integer, positive_integer
+from teaming.assets import bundled_experiments
 from teaming.config import ConfigError, load_experiment
-from teaming.study import (
-    ExecutorUnavailable,
-    ResultsFolderError,
-    StudyOutcome,
-    TrialFn,
-    default_jobs,
-    import_pybullet_quietly,
-    run_study,
-)
+from teaming.sim.quiet_import import import_pybullet_quietly
+from teaming.study import ExecutorUnavailable, ResultsFolderError, StudyOutcome, TrialFn, default_jobs, run_study
+from teaming.study.replicates import MAX_REPLICATES, run_replicates
 
 PROG = "python -m teaming.run"
 
 
 def _condition_list(text: str) -> list[str]:
-    names = [name.strip() for name in text.split(",") if name.strip()]
-    if not names:
-        raise argparse.ArgumentTypeError(f"{text!r} names no condition")
+    names = [name.strip() for name in text.split(",")]
+    if not any(names):
+        raise argparse.ArgumentTypeError(f"{text!r} names no condition; expected names such as fixed,plan")
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"{text!r} has an empty name; expected comma-separated names "
+                                         "such as fixed,plan")
     return names
+
+
+def _replicate_count(text: str) -> int:
+    value = positive_integer(text)
+    if value > MAX_REPLICATES:
+        raise argparse.ArgumentTypeError(f"{value} is more than {MAX_REPLICATES}")
+    return value
+
+
+def config_path(text: str) -> Path:
+    """A config file, or the name of a bundled experiment (``teleop_feeding``, ``gift_wrap_quick``...)."""
+    path = Path(text)
+    bundled = bundled_experiments()
+    if not path.exists() and text in bundled:
+        return bundled[text]
+    return path
+
+
+def _exit_now(status: int) -> typing.NoReturn:
+    """End the process at once: an interrupt can leave the worker pool's helper thread waiting on
+    workers that are gone, and the interpreter's exit would wait for it. Everything worth keeping
+    is written by then (the results folder is written as trials finish and when they stop)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m teaming.run`` (``--help`` documents every option)."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog=PROG,
         description="Run a simulated human-robot teaming study (the gift-wrap study of "
                     "Javdani et al., IJRR 2018) and print its metrics beside the paper's.",
         epilog="Options given here override the config file. Exit status: 0 all trials ran, "
                "1 some trial failed (the rest are saved), 2 a mistake in the config or options.",
     )
-    parser.add_argument("config", nargs="?", type=Path, default=None, metavar="CONFIG",
-                        help="experiment TOML file (default: the bundled experiments/gift_wrap.toml, "
-                             "the paper's study); keys are listed in docs/config.md")
+    parser.add_argument("config", nargs="?", type=config_path, default=None, metavar="CONFIG",
+                        help="experiment TOML file, or the name of a bundled one ("
+                             + ", ".join(bundled_experiments()) + "); default: gift_wrap, the paper's "
+                             "study; keys are listed in docs/config.md")
     parser.add_argument("--participants", type=positive_integer, metavar="N",
                         help="number of simulated participants ([study] participants)")
     parser.add_argument("--conditions", type=_condition_list, metavar="A,B",
@@ -68,6 +99,10 @@ def build_parser() -> argparse.ArgumentParser:
                              "\"teaming[ray]\"; RAY_ADDRESS selects a cluster)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="results folder (default: results/<study name>-<seed>)")
+    parser.add_argument("--replicates", type=_replicate_count, metavar="K",
+                        help="run K independent studies of the design, each with its own seed derived "
+                             "from --seed, into <out>/replicate-NNN-seed-S/ (default out: "
+                             "results/<study name>-<seed>-x<K>); resumable as a whole")
     parser.add_argument("--resume", action="store_true",
                         help="finish the study in an existing results folder: run only the "
                              "missing trials (the folder's config must match)")
@@ -167,7 +202,9 @@ def _load_report() -> Any:
 def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> int:
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status.
 
-    ``trial_fn`` replaces ``teaming.episode.run_trial`` (for tests and custom trials).
+    ``trial_fn`` replaces the scenario's trial function (for tests and custom trials).
+    SIGTERM (what ``timeout``, ``kill`` and cluster schedulers send) is handled like
+    Ctrl-C: the workers end, finished trials are kept, the manifest says ``interrupted``.
     """
     args = build_parser().parse_args(argv)
     report = None
@@ -186,22 +223,47 @@ def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> 
     except ConfigError as exc:
         return _error(str(exc))
     except FileNotFoundError:
-        return _error(f"{args.config}: no such experiment file")
-    out = args.out or Path("results") / f"{config.study.name}-{config.study.seed}"
+        return _error(f"{args.config}: no such experiment file; expected a TOML file or one of "
+                      + ", ".join(bundled_experiments()))
+    name = f"{config.study.name}-{config.study.seed}" + (f"-x{args.replicates}" if args.replicates else "")
+    out = args.out or Path("results") / name
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        outcome = run_study(config, trial_fn, out_dir=out, jobs=args.jobs, executor=args.executor,
-                            resume=args.resume, progress=not args.quiet and sys.stderr.isatty())
+        progress = not args.quiet and sys.stderr.isatty()
+        if args.replicates:
+            outcomes = run_replicates(config, args.replicates, parent=out, trial_fn=trial_fn, jobs=args.jobs,
+                                      executor=args.executor, resume=args.resume, progress=progress)
+        else:
+            outcomes = [run_study(config, trial_fn, out_dir=out, jobs=args.jobs, executor=args.executor,
+                                  resume=args.resume, progress=progress)]
     except (ResultsFolderError, ExecutorUnavailable) as exc:
         return _error(str(exc))
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; finish with --resume --out {out}", file=sys.stderr)
-        return 130
-    if not args.quiet:
-        from teaming.scenarios import summary_metrics
+        print(f"{PROG}: interrupted; the finished trials are saved; finish with --resume --out {out}",
+              file=sys.stderr)
+        _exit_now(130)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if args.replicates:
+        return _replicates_summary(out, outcomes)
+    return _study_summary(args, config, outcomes[0], report)
 
-        scenario = config.study.scenario
-        print(summary_table(outcome.episodes, config.study.conditions, summary_metrics(scenario),
-                            paper=scenario == "gift_wrap"))
+
+def _replicates_summary(parent: Path, outcomes: Sequence[StudyOutcome]) -> int:
+    failed = [o for o in outcomes if not o.ok]
+    print(f"results: {parent} ({len(outcomes)} studies, {sum(len(o.episodes) for o in outcomes)} trials)")
+    for outcome in failed:
+        _print_errors(outcome)
+    return 1 if failed else 0
+
+
+def _study_summary(args: argparse.Namespace, config: Any, outcome: StudyOutcome, report: Any) -> int:
+    if not args.quiet:
+        from teaming.scenarios import scenario
+
+        record = scenario(config.study.scenario)
+        print(summary_table(outcome.episodes, config.study.conditions, record.summary_metrics(),
+                            paper=record.paper_verdicts))
     print(f"results: {outcome.results_dir}")
     status = 0
     if report is not None:

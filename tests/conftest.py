@@ -20,3 +20,38 @@ settings.register_profile(
 )
 settings.register_profile("dev", parent=settings.get_profile("ci"), max_examples=50)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def _installed_copy_problem() -> str | None:
+    """Why the tests would not see what users see, or None.
+
+    The suite must exercise the installed package. With a regular (non-editable)
+    install, ``teaming`` must come from site-packages; run the suite as
+    ``python -P -m pytest`` so that the checkout's folder cannot shadow it.
+    """
+    import importlib.metadata
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("teaming")
+    if spec is None or spec.origin is None:
+        return "teaming is not installed: pip install \".[test]\""
+    repo = Path(__file__).resolve().parent.parent
+    if not Path(spec.origin).resolve().is_relative_to(repo):
+        return None
+    try:
+        direct = json.loads(importlib.metadata.distribution("teaming").read_text("direct_url.json") or "{}")
+    except importlib.metadata.PackageNotFoundError:
+        return "teaming is imported from the checkout but not installed: pip install \".[test]\""
+    if direct.get("dir_info", {}).get("editable"):
+        return None  # an editable install is the checkout, on purpose
+    return ("teaming is imported from the checkout, not the installed package; run the tests as "
+            "python -P -m pytest")
+
+
+_problem = _installed_copy_problem()
+if _problem is not None:
+    import pytest
+
+    pytest.exit(_problem, returncode=4)

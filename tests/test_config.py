@@ -207,8 +207,17 @@ def test_sections_are_exactly_the_experiment_fields():
     assert [f.name for f in dataclasses.fields(ExperimentConfig)] == list(SECTIONS)
 
 
-def test_an_empty_file_gives_the_defaults_named_after_the_file(tmp_path):
-    loaded = load_experiment(write(tmp_path, "", "my_study.toml"))
+@pytest.mark.parametrize("text", ["", "# only a comment\n\n   \n"], ids=["empty", "comments"])
+def test_a_file_that_sets_nothing_is_refused_in_one_line(tmp_path, text):
+    path = write(tmp_path, text, "nothing.toml")
+    with pytest.raises(ConfigError) as caught:
+        load_experiment(path)
+    assert str(caught.value).startswith(f"{path}: the file sets nothing")
+    assert "\n" not in str(caught.value)
+
+
+def test_a_study_section_alone_gives_the_defaults_named_after_the_file(tmp_path):
+    loaded = load_experiment(write(tmp_path, "[study]\n", "my_study.toml"))
     assert loaded == dataclasses.replace(ExperimentConfig(),
                                          study=dataclasses.replace(ExperimentConfig().study,
                                                                    name="my_study"))

@@ -179,10 +179,10 @@ def test_a_failing_trial_exits_1_after_the_others(tiny, tmp_path):
     ("[tracker]\nnoise_m = -0.01\n", [], "[tracker] noise_m = -0.01: expected a length >= 0 m"),
     ("[study]\nparticipants = \"two\"\n", [], "[study] participants = \"two\": expected an integer"),
     ("[robots]\n", [], "[robots]: unknown section (did you mean 'robot'?)"),
-    ("", ["--conditions", "fixed,polcy"], "'polcy' is not a registered scheduler (did you mean 'policy'?)"),
-    ("", ["--seed", "-1"], "command line: [study] seed = -1: expected an integer in [0, 2**32)"),
-    ("", ["--jobs", "0"], "argument --jobs: 0 is not >= 1"),
-    ("", ["--executor", "dask"], "argument --executor: invalid choice"),
+    ("[study]\n", ["--conditions", "fixed,polcy"], "'polcy' is not a registered scheduler (did you mean 'policy'?)"),
+    ("[study]\n", ["--seed", "-1"], "command line: [study] seed = -1: expected an integer in [0, 2**32)"),
+    ("[study]\n", ["--jobs", "0"], "argument --jobs: 0 is not >= 1"),
+    ("[study]\n", ["--executor", "dask"], "argument --executor: invalid choice"),
 ], ids=["key", "range", "type", "section", "scheduler", "cli-range", "jobs", "executor"])
 def test_a_users_mistake_exits_2_with_one_line_before_any_trial(tmp_path, toml, args, expected):
     path = tmp_path / "bad.toml"
@@ -200,7 +200,10 @@ def test_a_users_mistake_exits_2_with_one_line_before_any_trial(tmp_path, toml, 
 def test_a_missing_config_file_exits_2(tmp_path):
     done = cli(tmp_path / "absent.toml", cwd=tmp_path)
     assert done.returncode == 2
-    assert done.stderr.strip() == f"python -m teaming.run: error: {tmp_path / 'absent.toml'}: no such experiment file"
+    assert done.stderr.strip().startswith(
+        f"python -m teaming.run: error: {tmp_path / 'absent.toml'}: no such experiment file; expected a TOML "
+        "file or one of gift_wrap, ")
+    assert len(done.stderr.strip().splitlines()) == 1
 
 
 def test_an_existing_folder_needs_resume_or_another_out(tiny, tmp_path):

@@ -21,11 +21,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teaming import study as study_module
+from teaming.study import results as results_module
 from teaming.seeds import participant_seed_sequence, stable_condition_key, trial_seed_sequence
 from teaming.study import (
     ResultsFolderError,
     StudyConfig,
-    Trial,
+    PlannedTrial,
     balanced_latin_square,
     condition_orders,
     episode_columns,
@@ -147,9 +148,9 @@ def test_plan_trials_records_each_conditions_position():
     trials = plan_trials(StudyConfig(participants=2, conditions=("fixed", "plan", "policy")))
     assert len(trials) == 6
     orders = condition_orders(("fixed", "plan", "policy"), 2)
-    assert trials[3:] == [Trial(1, c, i) for i, c in enumerate(orders[1])]
+    assert trials[3:] == [PlannedTrial(1, c, i) for i, c in enumerate(orders[1])]
     assert orders[1] == ("plan", "policy", "fixed")  # Williams: the first order shifted by one
-    assert Trial(1, "plan", 2).key == "1-plan"
+    assert PlannedTrial(1, "plan", 2).key == "1-plan"
 
 
 @pytest.mark.parametrize("kwargs, field", [
@@ -243,7 +244,7 @@ def test_run_writes_manifest_table_steps_and_trials(tmp_path):
 
 
 def test_steps_fall_back_to_csv_gz_without_pyarrow(tmp_path, monkeypatch):
-    monkeypatch.setattr(study_module, "_steps_format", lambda: "csv.gz")
+    monkeypatch.setattr(results_module, "steps_format", lambda: "csv.gz")
     out = tmp_path / "r"
     run(experiment(participants=1), out)
     log = pd.read_csv(out / "steps" / "0-a.csv.gz")

@@ -1,0 +1,99 @@
+"""Replicated studies: K independent studies of one design, each with its own derived seed and
+results folder, under one parent folder that ``--resume`` finishes as a whole.
+
+Replicate ``r`` of a study with seed ``s`` has the seed ``replicate_seeds(s, K)[r]``,
+drawn from ``SeedSequence([s, REPLICATE_KEY])``, so the K studies are independent
+of each other and of the original study's seed ``s`` itself, and the first K of a
+larger K' are the same studies. The parent's ``replicates.json`` records the
+design, K and every replicate's seed and folder.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from teaming.study.executors import TrialFn
+from teaming.study.results import ResultsFolderError, check_writable, now_utc, write_json
+from teaming.study.runner import StudyOutcome, run_studies
+
+REPLICATE_KEY = 0x5EED_2E9
+"""Mixed into the study seed to derive the replicates' seeds (so replicate seeds are not 0, 1, 2...)."""
+MAX_REPLICATES = 100_000
+"""The largest K accepted (a sanity bound: 100,000 studies of 78 trials are years on one machine)."""
+INDEX_FILE = "replicates.json"
+"""The parent folder's record of the replicates."""
+
+
+def replicate_seeds(seed: int, count: int) -> list[int]:
+    """The study seeds of replicates ``0 .. count-1`` of a study with seed ``seed``: distinct, in [0, 2**32)."""
+    if not 1 <= count <= MAX_REPLICATES:
+        raise ValueError(f"--replicates {count}: expected an integer in [1, {MAX_REPLICATES}]")
+    seeds: list[int] = []
+    taken: set[int] = set()
+    state = np.random.SeedSequence([seed, REPLICATE_KEY]).generate_state(count + 64, dtype=np.uint32)
+    for value in state.tolist():
+        if value not in taken:
+            taken.add(value)
+            seeds.append(int(value))
+        if len(seeds) == count:
+            break
+    return seeds
+
+
+def replicate_folder(parent: Path, index: int, seed: int) -> Path:
+    """``<parent>/replicate-<index:03d>-seed-<seed>``."""
+    return parent / f"replicate-{index:03d}-seed-{seed}"
+
+
+def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> None:
+    path = parent / INDEX_FILE
+    if not path.exists():
+        occupied = parent.is_dir() and any(p.name[:1] != "." for p in parent.iterdir())
+        if occupied:
+            raise ResultsFolderError(f"{parent}: the folder is not empty and holds no {INDEX_FILE}; "
+                                     "use --out for a new parent folder")
+        return
+    if not resume:
+        raise ResultsFolderError(f"{parent}: the replicates folder is not empty; pass --resume to finish "
+                                 "its studies or --out to write somewhere else")
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} is unreadable") from None
+    for key in ("base_seed", "replicates"):
+        if old.get(key) != index[key]:
+            raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has {key} = "
+                                     f"{old.get(key)!r}, now {index[key]!r}; use --out for a new folder")
+
+
+def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn | None = None, jobs: int = 1,
+                   executor: Literal["local", "ray"] = "local", resume: bool = False, progress: bool = False,
+                   warn: Callable[[str], None] | None = None) -> list[StudyOutcome]:
+    """Run ``count`` replicates of ``config``'s study under ``parent``; one outcome per replicate.
+
+    Raises ValueError for a bad ``count`` and ResultsFolderError for a parent
+    folder that cannot be used, before any trial.
+    """
+    seeds = replicate_seeds(config.study.seed, count)
+    parent = Path(parent)
+    check_writable(parent)
+    index = {"package": "teaming", "created_at": now_utc(), "name": config.study.name,
+             "base_seed": config.study.seed, "replicates": count,
+             "studies": [{"replicate": r, "seed": s, "folder": replicate_folder(parent, r, s).name}
+                         for r, s in enumerate(seeds)]}
+    _check_index(parent, index, resume)
+    studies: Sequence[tuple[Any, Path]] = [
+        (dataclasses.replace(config, study=dataclasses.replace(config.study, seed=s)), replicate_folder(parent, r, s))
+        for r, s in enumerate(seeds)]
+    if not (parent / INDEX_FILE).exists():
+        write_json(parent / INDEX_FILE, index)
+    extra = {"warn": warn} if warn is not None else {}
+    # Each replicate folder resumes on its own; a new parent makes new folders.
+    return run_studies(studies, trial_fn, jobs=jobs, executor=executor, resume=True, progress=progress,
+                       desc=f"{config.study.name} x{count}", **extra)

@@ -249,7 +249,7 @@ def watch(config: Any, args: argparse.Namespace) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status."""
-    from teaming.study import import_pybullet_quietly
+    from teaming.sim.quiet_import import import_pybullet_quietly
 
     import_pybullet_quietly()  # its banner on stderr would make every error two lines
     args = build_parser().parse_args(argv)

@@ -223,7 +223,8 @@ def test_belief_lines_have_the_colours_of_the_boxes_in_the_world() -> None:
     from matplotlib.figure import Figure
 
     from analysis.timeline import draw_belief
-    from teaming.sim import colours, world
+    from teaming import colours
+    from teaming.sim import world
 
     assert world.BOX_COLOURS is colours.BOX_COLOURS  # the world paints what the one owner says
     log = scripted_log(n_boxes=4)

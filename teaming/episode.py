@@ -30,7 +30,7 @@ from teaming.schedulers.base import (
     TaskState,
     TaskView,
 )
-from teaming.schedulers.registry import make as make_scheduler
+from teaming.schedulers.registry import make_for
 from teaming.seeds import trial_seed_sequence
 from teaming.sim.proximity import Proximity
 from teaming.sim.tracker import Tracker
@@ -316,9 +316,7 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
 
 def make_condition_scheduler(config: ExperimentConfig, condition: str) -> Scheduler:
     """The scheduler registered as ``condition``, built with the experiment's configs."""
-    return make_scheduler(condition, motion=config.motion, predictor=config.predictor,
-                          plan=config.plan, policy=config.policy,
-                          policy_fast=getattr(config, "policy_fast", None))
+    return make_for(condition, config)
 
 
 def run_trial(config: ExperimentConfig, participant: int, condition: str,

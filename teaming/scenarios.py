@@ -44,8 +44,8 @@ class Scenario:
     """``"module:function"``: ``function() -> names`` of the conditions (registered methods) it accepts."""
     condition_kind: str
     """What a condition is, for messages: ``"scheduler"``, ``"teleop_feeding method"``."""
-    sections: tuple[str, ...] = ()
-    """Config sections the scenario's own code reads, beyond the shared ones."""
+    sections: tuple[tuple[str, str], ...] = ()
+    """Config sections the scenario's own code reads, beyond the core ones: ``(section, "module:Class")``."""
     paper_verdicts: bool = False
     """Whether ``analysis`` judges the paper's seven teaming outcomes on it."""
     all_conditions_by_default: bool = False
@@ -104,6 +104,8 @@ for _task in ("grasping", "feeding"):
         name=f"teleop_{_task}", trial="teaming.teleop.trial:run_teleop_trial",
         metrics="teaming.teleop.metrics:TELEOP_METRIC_NAMES",
         summary="teaming.teleop.metrics:TELEOP_METRIC_NAMES", conditions="teaming.teleop.methods:available",
-        condition_kind=f"teleop_{_task} method", sections=("teleop", "operator", "assist"),
+        condition_kind=f"teleop_{_task} method", sections=(("teleop", "teaming.teleop.scene:TeleopConfig"),
+                                                       ("operator", "teaming.teleop.operator:OperatorConfig"),
+                                                       ("assist", "teaming.teleop.methods:AssistConfig")),
         all_conditions_by_default=True,
         description=f"shared-control {_task}: a simulated operator with direct, blend, policy or autonomy"))

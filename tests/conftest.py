@@ -40,12 +40,13 @@ def _installed_copy_problem() -> str | None:
     repo = Path(__file__).resolve().parent.parent
     if not Path(spec.origin).resolve().is_relative_to(repo):
         return None
-    try:
-        direct = json.loads(importlib.metadata.distribution("teaming").read_text("direct_url.json") or "{}")
-    except importlib.metadata.PackageNotFoundError:
+    installs = [d for d in importlib.metadata.distributions() if d.metadata["Name"] == "teaming"]
+    if not installs:
         return "teaming is imported from the checkout but not installed: pip install \".[test]\""
-    if direct.get("dir_info", {}).get("editable"):
-        return None  # an editable install is the checkout, on purpose
+    for install in installs:
+        direct = json.loads(install.read_text("direct_url.json") or "{}")
+        if direct.get("dir_info", {}).get("editable"):
+            return None  # an editable install is the checkout, on purpose
     return ("teaming is imported from the checkout, not the installed package; run the tests as "
             "python -P -m pytest")
 

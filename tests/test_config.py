@@ -14,8 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teaming import config as config_module
+from teaming import schema as schema_module
 from teaming.config import (
-    SECTIONS,
+    sections,
     ConfigError,
     ExperimentConfig,
     experiment_from_dict,
@@ -61,7 +62,7 @@ class Toy:
             raise ValueError(f"Toy.mode = {self.mode!r}: expected 'fast' when count > 10")
 
 
-SOURCES = config_module._Sources("exp.toml")
+SOURCES = schema_module.Sources("exp.toml")
 
 
 def toy(table, base=None, sources=SOURCES) -> Toy:
@@ -145,7 +146,7 @@ def test_a_cross_field_error_names_the_field_the_dataclass_names():
 
 
 def test_command_line_values_are_blamed_on_the_command_line():
-    sources = config_module._Sources("exp.toml", frozenset({("toy", "speed_mps")}))
+    sources = schema_module.Sources("exp.toml", frozenset({("toy", "speed_mps")}))
     assert error_of({"speed_mps": 0, "count": 1}, sources=sources).startswith(
         "command line: [toy] speed_mps = 0:")
     assert error_of({"count": "x"}, sources=sources).startswith("exp.toml: [toy] count")
@@ -165,7 +166,7 @@ def test_command_line_values_are_blamed_on_the_command_line():
     reach=st.builds(Inner, mean_s=st.floats(0, 10), sd_s=st.floats(0, 1)),
 ))
 def test_plain_data_of_a_config_parses_back_to_an_equal_config(value):
-    plain = config_module.to_plain(value)
+    plain = schema_module.to_plain(value)
     if plain["limit_s"] is None:
         del plain["limit_s"]  # TOML has no null: an absent key keeps the default None
     assert toy(plain) == value
@@ -195,16 +196,16 @@ def load_error(path: Path, overrides=None) -> str:
     return message
 
 
-@pytest.mark.parametrize("section", list(SECTIONS))
+@pytest.mark.parametrize("section", list(sections()))
 def test_every_section_maps_to_a_frozen_dataclass_with_defaults(section):
     cls = section_class(section)
     assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen
-    assert section in {f.name for f in dataclasses.fields(ExperimentConfig)}
+    assert section in ExperimentConfig().as_mapping()
     config_module.section_keys(section)  # every field type is one the loader can check
 
 
 def test_sections_are_exactly_the_experiment_fields():
-    assert [f.name for f in dataclasses.fields(ExperimentConfig)] == list(SECTIONS)
+    assert list(ExperimentConfig().as_mapping()) == list(sections())
 
 
 @pytest.mark.parametrize("text", ["", "# only a comment\n\n   \n"], ids=["empty", "comments"])
@@ -253,13 +254,10 @@ collision_threshold_m = 0.1
     assert loaded.robot == section_class("robot")()
 
 
-def test_robot_planning_keys_go_to_the_motion_config(tmp_path):
-    loaded = load_experiment(write(tmp_path, "[robot]\ntransit_speed_mps = 0.4\nplanning_time_s = 1\n"))
-    assert loaded.motion.transit_speed_mps == 0.4 and loaded.motion.planning_time_s == 1.0
-    message = load_error(write(tmp_path, "[robot]\nplanning_time_s = 1\n[motion]\nplanning_time_s = 2\n"))
-    assert message.endswith("[robot] planning_time_s = 1: given in both [robot] and [motion]; keep one")
-    assert load_error(write(tmp_path, "[robot]\nplanning_time_s = -1\n")).startswith(
-        f"{tmp_path / 'exp.toml'}: [motion] planning_time_s = -1: expected")
+@pytest.mark.parametrize("key", ["transit_speed_mps", "planning_time_s"])
+def test_a_key_in_the_wrong_section_names_its_one_owner(tmp_path, key):
+    message = load_error(write(tmp_path, f"[robot]\n{key} = 0.4\n"))
+    assert message == f"{tmp_path / 'exp.toml'}: [robot] {key} = 0.4: unknown key in [robot]; it belongs in [motion]"
 
 
 def test_overrides_win_over_the_file_and_are_blamed_on_the_command_line(tmp_path):
@@ -274,7 +272,7 @@ def test_overrides_win_over_the_file_and_are_blamed_on_the_command_line(tmp_path
     ("[scene]\nn_box = 4\n", "[scene] n_box = 4: unknown key (did you mean 'n_boxes'?)"),
     ("[scene]\nn_boxes = 4.5\n", "[scene] n_boxes = 4.5: expected an integer"),
     ("[study]\nparticipants = true\n", "[study] participants = true: expected an integer"),
-    ("[study]\nparticipants = 0\n", "[study] participants = 0: expected an integer >= 1"),
+    ("[study]\nparticipants = 0\n", "[study] participants = 0: expected an integer in [1, 2**32)"),
     ("[tracker]\nrate_hz = \"fast\"\n", "[tracker] rate_hz = \"fast\": expected a number"),
     ("[study]\nconditions = [\"fixd\", \"plan\"]\n",
      "[study] conditions = [\"fixd\", \"plan\"]: 'fixd' is not a registered scheduler (did you mean 'fixed'?)"),
@@ -339,7 +337,7 @@ start_delay_s = 0.4
     ("no separator", "no separator", ""),
 ])
 def test_a_repr_value_ends_at_the_first_separator_outside_brackets(text, value, rest):
-    assert config_module._split_value(text) == (value, rest)
+    assert schema_module._split_value(text) == (value, rest)
 
 
 def test_an_unknown_population_is_refused(tmp_path):
@@ -355,7 +353,7 @@ def test_a_missing_file_is_file_not_found(tmp_path):
 def test_the_resolved_dict_loads_back_to_an_equal_config():
     loaded = load_experiment(None)
     plain = experiment_to_dict(loaded)
-    assert set(plain) == set(SECTIONS)
+    assert set(plain) == set(sections())
     assert experiment_from_dict(plain) == loaded
 
 
@@ -384,7 +382,7 @@ def documented_keys() -> dict[tuple[str, str], list[str]]:
     return rows
 
 
-@pytest.mark.parametrize("section", list(SECTIONS))
+@pytest.mark.parametrize("section", list(sections()))
 def test_docs_list_every_key_with_its_type_and_default(section):
     rows = documented_keys()
     for key, type_text, default in config_module.section_keys(section):
@@ -395,9 +393,8 @@ def test_docs_list_every_key_with_its_type_and_default(section):
 
 
 def test_docs_list_no_key_that_does_not_exist():
-    known = {(s, k) for s in SECTIONS for k, _, _ in config_module.section_keys(s)}
-    aliases = {("robot", k) for k in config_module.ROBOT_ALIASES}
-    assert set(documented_keys()) - known - aliases == set()
+    known = {(s, k) for s in sections() for k, _, _ in config_module.section_keys(s)}
+    assert set(documented_keys()) - known == set()
 
 
 def test_a_teleop_study_without_conditions_runs_every_method_of_its_scenario(tmp_path):

@@ -51,7 +51,7 @@ def test_a_teleop_experiment_loads_and_a_short_trial_of_it_runs(path: Path):
 
     config = load_experiment(path)
     assert config.study.name == path.stem == config.study.scenario
-    short = dataclasses.replace(config, teleop=dataclasses.replace(
+    short = config.replace(teleop=dataclasses.replace(
         config.teleop, time_limit_s=SHORT_S, repetitions_grasping=1, repetitions_feeding=1))
     result = run_teleop_trial(short, 0, config.study.conditions[-1])
     assert set(TELEOP_METRIC_NAMES) <= set(result.metrics)

@@ -233,7 +233,7 @@ def test_run_writes_manifest_table_steps_and_trials(tmp_path):
     assert manifest["status"] == "complete" and manifest["seed"] == 7 and manifest["name"] == "fake"
     assert manifest["conditions"] == ["a", "b", "c"] and manifest["metric_names"] == list(FAKE_METRICS)
     assert manifest["config"] == {"study": {"name": "fake", "participants": 3, "seed": 7,
-                                            "conditions": ["a", "b", "c"], "population": "default",
+                                            "conditions": ["a", "b", "c"], "population": "default", "plugins": [],
                                             "counterbalance": True, "scenario": "gift_wrap"},
                                   "gain": 1.0}
     assert len(manifest["trials"]) == 9

@@ -130,7 +130,7 @@ class GiftWrapEnv(gym.Env):
         overrides = {name: value for name, value in (
             ("scene", scene), ("robot", robot), ("human", human), ("tracker", tracker), ("task", task),
             ("metrics", metrics), ("episode", episode)) if value is not None}
-        self.config = dataclasses.replace(config or ExperimentConfig(), **overrides)
+        self.config = (config or ExperimentConfig()).replace(**overrides)
         self.reward_config = reward or RewardConfig()
         self.observe_belief = bool(observe_belief)
         self.condition = condition

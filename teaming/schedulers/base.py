@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -141,6 +141,12 @@ class Scheduler(abc.ABC):
     """A robot method. Subclasses are registered with ``@register("name")``."""
 
     name: str = "unnamed"
+    config_section: ClassVar[str | None] = None
+    """The experiment section holding this scheduler's own settings (``"policy"``), or None.
+    The config loader accepts the section because the scheduler declares it; the
+    scheduler is built with that section's config as the keyword of the same name."""
+    config_class: ClassVar[type | None] = None
+    """The frozen dataclass of ``config_section``."""
 
     @abc.abstractmethod
     def reset(self, task: TaskView, rng: np.random.Generator) -> None:

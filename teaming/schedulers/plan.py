@@ -41,6 +41,9 @@ class PlanConfig:
 class PlanScheduler(StampingSequence):
     """Predict the person's box; at the threshold, stamp the nearest box not restricted by it."""
 
+    config_section = "plan"
+    config_class = PlanConfig
+
     def __init__(self, motion: MotionConfig | None = None, predictor: PredictorConfig | None = None,
                  plan: PlanConfig | None = None, **_: object):
         super().__init__(motion)

@@ -70,6 +70,9 @@ class PolicyConfig:
 class PolicyScheduler(Scheduler):
     """Hindsight-optimisation teaming over the belief; stamps on arrival."""
 
+    config_section = "policy"
+    config_class = PolicyConfig
+
     def __init__(self, motion: MotionConfig | None = None, predictor: PredictorConfig | None = None,
                  policy: PolicyConfig | None = None, **_: object):
         self.motion = motion or MotionConfig()

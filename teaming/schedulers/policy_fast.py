@@ -71,6 +71,9 @@ class FastPolicyConfig:
 class FastPolicyScheduler(PolicyScheduler):
     """The teaming policy with continuous motion, a belief speed profile and separation monitoring."""
 
+    config_section = "policy_fast"
+    config_class = FastPolicyConfig
+
     def __init__(self, motion: MotionConfig | None = None, predictor: PredictorConfig | None = None,
                  policy_fast: FastPolicyConfig | None = None, **_: object):
         self.fast = policy_fast or FastPolicyConfig()

@@ -1,19 +1,28 @@
 """Schedulers by name: ``@register("policy")`` on a class, ``make("policy", ...)`` to build one.
 
 A user's own scheduler is registered the same way as the paper's three, and is
-then accepted by the experiment config and ``python -m teaming.run``.
+then accepted by the experiment config and ``python -m teaming.run``: from a
+module named in ``[study] plugins``, or from an installed package that declares
+an entry point in the ``teaming.schedulers`` group (loaded with the built-ins).
 """
 
 from __future__ import annotations
 
+from importlib.metadata import entry_points
 from typing import Any
 
 from teaming.registry import Registry
 
+ENTRY_POINT_GROUP = "teaming.schedulers"
+"""Installed packages register schedulers by naming a module (or object) in this group."""
+
 
 def _load_builtin() -> None:
-    # Importing the modules runs their @register decorators.
+    # Importing the modules runs their @register decorators (the registry's deliberate lazy load).
     from teaming.schedulers import fixed, plan, policy, policy_fast  # noqa: F401
+
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        point.load()
 
 
 _SCHEDULERS = Registry("scheduler", _load_builtin)
@@ -31,6 +40,29 @@ def scheduler_class(name: str) -> type:
     return _SCHEDULERS.get(name)
 
 
+def config_sections() -> dict[str, type]:
+    """``{section: config class}`` that the registered schedulers declare (``config_section``)."""
+    out: dict[str, type] = {}
+    for name in available():
+        cls = scheduler_class(name)
+        section, config_class = getattr(cls, "config_section", None), getattr(cls, "config_class", None)
+        if section is not None and config_class is not None:
+            if out.get(section, config_class) is not config_class:
+                raise ValueError(f"scheduler {name!r} declares section [{section}] with another class")
+            out[section] = config_class
+    return out
+
+
 def make(name: str, **kwargs: Any) -> Any:
     """A new scheduler of the class registered under ``name``, built with ``kwargs``."""
     return scheduler_class(name)(**kwargs)
+
+
+def make_for(name: str, experiment: Any) -> Any:
+    """The scheduler registered as ``name``, built from an experiment config: its ``motion`` and
+    ``predictor`` sections, and the section the class declares, as the keyword of that name."""
+    cls = scheduler_class(name)
+    kwargs: dict[str, Any] = {"motion": experiment.motion, "predictor": experiment.predictor}
+    if getattr(cls, "config_section", None):
+        kwargs[cls.config_section] = experiment.section(cls.config_section)
+    return cls(**kwargs)

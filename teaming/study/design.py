@@ -36,6 +36,10 @@ class StudyConfig:
     """Registered scheduler names, one trial per participant and condition."""
     population: str = "default"
     """Named participant population the [human] section starts from."""
+    plugins: tuple[str, ...] = ()
+    """Modules imported before the conditions are checked, so the schedulers they register can be
+    named in ``conditions``: module names on ``sys.path``, or ``.py`` files (a bare name with a
+    ``<name>.py`` beside the config file is that file, recorded by its absolute path)."""
     counterbalance: bool = True
     """Rotate condition orders over participants; if false every participant keeps the listed order."""
     scenario: str = "gift_wrap"

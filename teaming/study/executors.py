@@ -20,6 +20,7 @@ from typing import Any, Protocol
 import pandas as pd
 
 import teaming
+from teaming.plugins import load_plugins
 from teaming.sim.quiet_import import import_pybullet_quietly
 from teaming.study.design import PlannedTrial
 
@@ -58,6 +59,7 @@ def execute_trial(trial_fn: TrialFn, config: Any, trial: PlannedTrial) -> TrialO
     """Run ``trial_fn(config, participant, condition)``, catching anything it raises."""
     start = time.perf_counter()
     try:
+        load_plugins(getattr(getattr(config, "study", None), "plugins", ()))  # a fresh worker has not
         result = trial_fn(config, trial.participant, trial.condition)
         metrics = {str(k): _plain(v) for k, v in dict(result.metrics).items()}
         log = result.log

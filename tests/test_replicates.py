@@ -1,0 +1,98 @@
+"""``--replicates K``: K studies with derived seeds under one parent folder, resumable as a whole,
+the same numbers whichever way they were run."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from teaming.study.replicates import replicate_folder, replicate_seeds
+
+ARGS = ("--participants", "1", "--conditions", "fixed,policy", "--seed", "11", "--replicates", "3", "--quiet")
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(1, 300))
+def test_replicate_seeds_are_distinct_valid_and_extend_with_k(seed: int, count: int) -> None:
+    seeds = replicate_seeds(seed, count)
+    assert len(seeds) == len(set(seeds)) == count
+    assert all(0 <= s < 2**32 for s in seeds)
+    assert replicate_seeds(seed, count + 5)[:count] == seeds
+
+
+def test_replicate_seeds_differ_between_study_seeds() -> None:
+    assert replicate_seeds(0, 10) != replicate_seeds(1, 10)
+
+
+def test_a_bad_count_is_refused() -> None:
+    with pytest.raises(ValueError, match="--replicates 0"):
+        replicate_seeds(0, 0)
+
+
+def _cli(*args: object, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "teaming.run", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def _tables(parent: Path) -> dict[str, pd.DataFrame]:
+    index = json.loads((parent / "replicates.json").read_text())
+    return {s["folder"]: pd.read_csv(parent / s["folder"] / "episodes.csv").drop(columns=["wall_time_s"])
+            for s in index["studies"]}
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    parent = tmp_path_factory.mktemp("whole") / "reps"
+    run = _cli(*ARGS, "--jobs", "2", "--out", parent)
+    _, stderr = run.communicate(timeout=900)
+    assert run.returncode == 0, stderr
+    return parent
+
+
+@pytest.mark.slow
+def test_replicates_write_one_folder_per_derived_seed(whole: Path) -> None:
+    index = json.loads((whole / "replicates.json").read_text())
+    seeds = replicate_seeds(11, 3)
+    assert [s["seed"] for s in index["studies"]] == seeds
+    for r, seed in enumerate(seeds):
+        folder = replicate_folder(whole, r, seed)
+        manifest = json.loads((folder / "manifest.json").read_text())
+        assert manifest["status"] == "complete" and manifest["config"]["study"]["seed"] == seed
+        assert len(pd.read_csv(folder / "episodes.csv")) == 2
+
+
+@pytest.mark.slow
+def test_replicates_resume_after_sigkill_with_the_same_numbers(whole: Path, tmp_path: Path) -> None:
+    parent = tmp_path / "reps"
+    run = _cli(*ARGS, "--jobs", "2", "--out", parent, start_new_session=True)
+    deadline = time.monotonic() + 600
+    while len(list(parent.glob("replicate-*/trials/*.json"))) < 2:
+        assert time.monotonic() < deadline and run.poll() is None
+        time.sleep(0.05)
+    os.killpg(run.pid, signal.SIGKILL)  # nothing is cleaned up: only whole trials may remain
+    run.communicate(timeout=60)
+    resumed = _cli(*ARGS, "--jobs", "2", "--out", parent, "--resume")
+    _, stderr = resumed.communicate(timeout=900)
+    assert resumed.returncode == 0, stderr
+    got, want = _tables(parent), _tables(whole)
+    assert sorted(got) == sorted(want)
+    for folder in want:
+        pd.testing.assert_frame_equal(got[folder], want[folder])
+
+
+def test_a_used_parent_folder_needs_resume(whole: Path) -> None:
+    run = _cli(*ARGS, "--out", whole)
+    _, stderr = run.communicate(timeout=120)
+    assert run.returncode == 2
+    assert stderr.strip().splitlines() == [f"python -m teaming.run: error: {whole}: the replicates folder is not "
+                                           "empty; pass --resume to finish its studies or --out to write somewhere "
+                                           "else"]

@@ -8,6 +8,7 @@ an entry point in the ``teaming.schedulers`` group (loaded with the built-ins).
 
 from __future__ import annotations
 
+import importlib
 from importlib.metadata import entry_points
 from typing import Any
 
@@ -17,10 +18,16 @@ ENTRY_POINT_GROUP = "teaming.schedulers"
 """Installed packages register schedulers by naming a module (or object) in this group."""
 
 
-def _load_builtin() -> None:
-    # Importing the modules runs their @register decorators (the registry's deliberate lazy load).
-    from teaming.schedulers import fixed, plan, policy, policy_fast  # noqa: F401
+BUILTIN_MODULES: tuple[str, ...] = ("teaming.schedulers.fixed", "teaming.schedulers.plan",
+                                     "teaming.schedulers.policy", "teaming.schedulers.policy_fast")
+"""The built-in schedulers' modules: importing one runs its ``@register``."""
 
+
+def _load_builtin() -> None:
+    # The registry's deliberate lazy load: the scheduler modules import this one to register,
+    # so it names them by string and imports them on first use, never at its own import.
+    for module in BUILTIN_MODULES:
+        importlib.import_module(module)
     for point in entry_points(group=ENTRY_POINT_GROUP):
         point.load()
 

@@ -33,7 +33,7 @@ from analysis.load import ResultsError, read_manifest  # noqa: E402
 from analysis.steps import control_dt_s, metrics_config, read_steps, steps_path  # noqa: E402
 from teaming.arguments import participant_index  # noqa: E402
 from teaming.metrics import MetricsConfig, idle_flags  # noqa: E402
-from teaming.colours import box_colour_hex  # noqa: E402
+from teaming.sim.colours import box_colour_hex  # noqa: E402
 
 PROG = "python -m analysis.timeline"
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import json
 import math
 import os
 import sys
@@ -132,26 +133,29 @@ def check_output(path: Path, width_px: int, height_px: int) -> str:
 
 
 def load_config(path: Path | None, seed: int | None) -> Any:
-    """The experiment config of a TOML file or of a results folder's manifest; UserError if wrong."""
-    from analysis.load import ResultsError, read_manifest
+    """The experiment config of a TOML file or of a results folder's manifest; UserError if wrong.
+
+    The manifest is read here, not through ``analysis.load.read_manifest``: ``teaming`` does not
+    import ``analysis`` (tests/test_architecture.py); the layout is ``teaming.study.results``'s.
+    """
     from teaming.config import ConfigError, experiment_from_dict, load_experiment
 
     overrides = {"study": {"seed": seed}} if seed is not None else {}
     try:
         if path is not None and path.is_dir():
-            manifest_path = path / "manifest.json"
-            if not manifest_path.is_file():
-                raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
-                                "results folder)")
+            manifest = path / "manifest.json"
             try:
-                data = read_manifest(path).get("config")
-            except ResultsError as exc:
-                raise UserError(str(exc)) from None
+                data = json.loads(manifest.read_text())["config"]
+            except FileNotFoundError:
+                raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
+                                "results folder)") from None
+            except (OSError, ValueError, KeyError, TypeError) as exc:
+                raise UserError(f"{manifest}: no readable config ({type(exc).__name__}: {exc})") from None
             if not isinstance(data, dict):
-                raise UserError(f"{manifest_path}: no readable config (expected a \"config\" table)")
+                raise UserError(f"{manifest}: no readable config (expected a \"config\" table)")
             if seed is not None:
                 data = {**data, "study": {**data.get("study", {}), "seed": seed}}
-            return experiment_from_dict(data, source=str(manifest_path))
+            return experiment_from_dict(data, source=str(manifest))
         return load_experiment(path, overrides)
     except ConfigError as exc:
         raise UserError(str(exc)) from None

@@ -21,7 +21,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
-from teaming.colours import BOX_COLOURS
+from teaming.sim.colours import BOX_COLOURS
 from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
 from teaming.sim.robot import (
     POSTURE_JOINT_POSITIONS_RAD,

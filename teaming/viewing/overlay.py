@@ -22,7 +22,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.sim.render import Camera
-from teaming.colours import box_colour_hex
+from teaming.sim.colours import box_colour_hex
 
 if TYPE_CHECKING:
     from teaming.episode import Tick

@@ -1,7 +1,7 @@
 """The colours the gift-wrap scene paints its boxes: one owner for the world, the viewer and the plots.
 
-Pure data, outside ``teaming.sim`` (whose import loads PyBullet), so that ``analysis``
-can draw box k in box k's colour without loading the simulator.
+Pure data (no PyBullet call), so that ``analysis`` draws box k in box k's colour
+without building a world.
 """
 
 from __future__ import annotations

@@ -86,8 +86,8 @@ def read_manifest(results_dir: Path) -> dict[str, Any]:
     return manifest
 
 
-TEAMING_SCENARIO = "gift_wrap"
-"""The scenario of the paper's teaming study, and of a manifest whose config names none."""
+DEFAULT_SCENARIO = "gift_wrap"
+"""The scenario of a manifest whose config names none (folders written before ``[study] scenario``)."""
 
 
 def config_section(manifest: dict[str, Any], section: str) -> dict[str, Any]:
@@ -98,8 +98,8 @@ def config_section(manifest: dict[str, Any], section: str) -> dict[str, Any]:
 
 
 def scenario_of(manifest: dict[str, Any]) -> str:
-    """The manifest's ``[study] scenario``, :data:`TEAMING_SCENARIO` when it names none."""
-    return str(config_section(manifest, "study").get("scenario", TEAMING_SCENARIO))
+    """The manifest's ``[study] scenario``, :data:`DEFAULT_SCENARIO` when it names none."""
+    return str(config_section(manifest, "study").get("scenario", DEFAULT_SCENARIO))
 
 
 def flat_config(manifest: dict[str, Any]) -> dict[tuple[str, str], Any]:

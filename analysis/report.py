@@ -20,10 +20,10 @@ import pandas as pd
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Image, Paragraph, Table, to_html, to_markdown
 from analysis.figures import PANELS, make_figures
-from analysis.load import TEAMING_SCENARIO, config_section, flat_config, load_results
+from analysis.load import config_section, flat_config, load_results
 from analysis.study_analysis import Analysis, analyse
 from analysis.tables import stats_blocks, write_stats
-from analysis.verdicts import verdict_sentences, verdict_table
+from analysis.verdicts import judged_on_the_paper, verdict_sentences, verdict_table
 from teaming import paper
 
 
@@ -132,7 +132,7 @@ def report_blocks(analysis: Analysis, figures: Sequence[Path], page_dir: Path) -
 
     blocks.append(Heading("How this study compares with the paper", 2))
     scenario = analysis.results.scenario
-    if scenario != TEAMING_SCENARIO:
+    if not judged_on_the_paper(analysis.results):
         blocks += [
             Paragraph(
                 f"This is a shared-control study ({scenario}): the paper's seven outcomes are teaming "

@@ -16,14 +16,14 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import TEAMING_SCENARIO, Results, ResultsError, flat_config, load_results
+from analysis.load import Results, ResultsError, flat_config, load_results
 from analysis.study_analysis import analyse
-from analysis.verdicts import verdict_table
+from analysis.verdicts import judged_on_the_paper, verdict_table
 from teaming import paper
 
 TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duration_s", "robot_duration_s",
                    "total_duration_s", "idle_s")
-"""The columns of the per-seed table for a gift-wrap study (the paper's table)."""
+"""The columns of the per-seed table of a study the paper's outcomes apply to (the paper's table)."""
 
 SEED_KEY = ("study", "seed")
 """The one config key in which the folders of one study over several seeds may differ."""
@@ -77,7 +77,7 @@ def means_table(studies: Sequence[Results], columns: Sequence[str] | None = None
     rows = []
     for results in studies:
         names = list(columns) if columns is not None else (
-            list(TEAMING_COLUMNS) if results.scenario == TEAMING_SCENARIO else list(results.manifest["metric_names"]))
+            list(TEAMING_COLUMNS) if judged_on_the_paper(results) else list(results.manifest["metric_names"]))
         for name in names:
             column = results.episodes.get(name)
             if column is None or not (pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column)):
@@ -95,7 +95,7 @@ def verdicts_table(studies: Sequence[Results], alpha: float) -> pd.DataFrame:
     """One row per seed, one column per paper outcome (gift-wrap studies only)."""
     rows = []
     for results in studies:
-        if results.scenario != TEAMING_SCENARIO:
+        if not judged_on_the_paper(results):
             continue
         verdicts = verdict_table(analyse(results, alpha))
         rows.append({"seed": results.manifest.get("seed"),

@@ -2,15 +2,26 @@
 
 :func:`teaming.paper.judge` gives each outcome's verdict on the study's
 :class:`teaming.paper.StudySummary`; here they become the report's table and
-the per-seed columns of ``python -m analysis.seeds``.
+the per-seed columns of ``python -m analysis.seeds``, for the scenarios whose record
+says the paper's outcomes apply (:func:`judged_on_the_paper`).
 """
 
 from __future__ import annotations
 
 import pandas as pd
 
+from analysis.load import Results
 from analysis.study_analysis import Analysis, study_summary
-from teaming import paper
+from teaming import paper, scenarios
+
+
+def judged_on_the_paper(results: Results) -> bool:
+    """Whether the paper's seven teaming outcomes apply: the ``paper_verdicts`` of the study's
+    scenario record (``teaming.scenarios``); False for a scenario not registered here."""
+    try:
+        return scenarios.scenario(results.scenario).paper_verdicts
+    except ValueError:
+        return False
 
 
 def verdict_table(analysis: Analysis) -> pd.DataFrame:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import json
 import re
 from pathlib import Path
 
@@ -122,3 +123,16 @@ def test_other_conditions_and_metrics_work(tmp_path: Path) -> None:
     assert analysis.anova.set_index("metric").loc["execution_time_s", "df1"] == 3
     path = report(folder)
     assert "not the paper's teaming methods" in path.read_text()
+
+
+@pytest.mark.parametrize(("scenario", "judged"), [("gift_wrap", True), ("teleop_feeding", False), ("my_plugin_task", False)])
+def test_the_scenario_record_says_whether_the_papers_outcomes_apply(scenario: str, judged: bool, tmp_path: Path) -> None:
+    from analysis.verdicts import judged_on_the_paper
+
+    folder = write_results(tmp_path / "r", episodes_frame(np.random.default_rng(6), 4))
+    manifest = json.loads((folder / "manifest.json").read_text())
+    manifest["config"]["study"]["scenario"] = scenario
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    assert judged_on_the_paper(load_results(folder)) is judged
+    text = report(folder, metrics=("robot_duration_s",)).read_text()
+    assert ("The paper's seven teaming outcomes" in text) is judged

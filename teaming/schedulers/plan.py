@@ -50,7 +50,7 @@ class PlanScheduler(StampingSequence):
     def reset(self, task: TaskView, rng: np.random.Generator) -> None:
         """A fresh predictor over the trial's boxes; no commitments yet."""
         super().reset(task, rng)
-        self.prediction = HandGoalPredictor(self.predictor_config, task.box_top_centres)
+        self.prediction = HandGoalPredictor(self.predictor_config, task.box_top_centres, task.control_dt_s)
         self.commitments: list[dict[str, float]] = []
 
     def observe(self, obs: Observation) -> None:

@@ -15,6 +15,8 @@ not read as a still hand.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,14 +26,24 @@ from teaming.schedulers.base import Observation, PredictorConfig
 
 
 class HandGoalPredictor:
-    """Belief over the boxes, ``(n_boxes,)``; a tied box has probability 0."""
+    """Belief over the boxes, ``(n_boxes,)``; a tied box has probability 0.
+
+    ``control_dt_s`` is the trial's control period (s), the episode's (a scheduler
+    reads it from the ``TaskView`` it is reset with): the cost's nominal step is the
+    distance ``nominal_hand_speed_mps`` covers in one tick, so the belief is only
+    right at the rate it is updated at. It has no default on purpose.
+    """
 
     def __init__(self, config: PredictorConfig, box_top_centres: NDArray[np.float64],
-                 control_dt_s: float = 0.02):
+                 control_dt_s: float):
+        if isinstance(control_dt_s, bool) or not (isinstance(control_dt_s, (int, float))
+                                                  and math.isfinite(control_dt_s) and control_dt_s > 0):
+            raise ValueError(f"HandGoalPredictor.control_dt_s = {control_dt_s!r}: expected a period > 0 s")
         self.config = config
+        self.control_dt_s = float(control_dt_s)
         tops = np.asarray(box_top_centres, dtype=float)
         self.targets = tops + np.asarray(config.target_offset_m, dtype=float)
-        cost = DistanceCost(linear_slope=config.linear_slope, delta_m=config.switch_distance_m,
+        self.cost = cost = DistanceCost(linear_slope=config.linear_slope, delta_m=config.switch_distance_m,
                             constant_slope=config.constant, step_m=config.nominal_hand_speed_mps * control_dt_s)
         n = tops.shape[0]
         cap = config.probability_cap if config.probability_cap < 1.0 and n > 1 else None

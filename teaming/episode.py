@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 import pandas as pd
 
+from teaming.episode_log import EpisodeLog, TickRow
 from teaming.human import Participant, ParticipantView, Population
 from teaming.metrics import MetricsConfig, episode_metrics
 from teaming.schedulers.base import (
@@ -39,6 +40,9 @@ from teaming.task import GiftWrapTask
 
 if TYPE_CHECKING:
     from teaming.config import ExperimentConfig
+
+_RIGHT, _LEFT = 0, 1
+"""Rows of ``Herb.hand_states()``: the stamping (right) arm, then the left."""
 
 
 @dataclass(frozen=True)
@@ -98,59 +102,45 @@ def task_view(world: World, task: GiftWrapTask, control_dt_s: float) -> TaskView
     )
 
 
-class EpisodeLog:
-    """Per-tick columns, preallocated for the time limit (docs/interfaces.md lists them)."""
-
-    FLOAT_COLUMNS = ("t_s", "hand_x", "hand_y", "hand_z", "tracked_x", "tracked_y", "tracked_z",
-                     "tool_x", "tool_y", "tool_z", "left_x", "left_y", "left_z", "distance_m",
-                     "clearance_m", "hand_speed_mps", "tool_speed_mps")
-
-    def __init__(self, max_ticks: int, n_boxes: int):
-        self.n = 0
-        self.n_boxes = n_boxes
-        self.floats = np.full((max_ticks, len(self.FLOAT_COLUMNS)), np.nan)
-        self.belief = np.full((max_ticks, n_boxes), np.nan)
-        self.ints = np.full((max_ticks, 5), -1, dtype=np.int64)  # goal, tying, robot goal, n_tied, n_stamped
-        self.flags = np.zeros((max_ticks, 2), dtype=bool)  # human_done, robot_done
-        self.tracker_state: list[str] = []
-        self.activity: list[str] = []
-
-    def to_frame(self) -> pd.DataFrame:
-        """The log as a DataFrame, one row per tick (missing boxes as NaN, not -1)."""
-        n = self.n
-        data: dict[str, Any] = {c: self.floats[:n, i] for i, c in enumerate(self.FLOAT_COLUMNS)}
-        data["tracker_state"] = self.tracker_state
-        data["human_activity"] = self.activity
-        for i, c in enumerate(("human_goal_box", "human_tying_box", "robot_goal_box")):
-            col = self.ints[:n, i].astype(float)
-            col[col < 0] = np.nan
-            data[c] = col
-        for k in range(self.n_boxes):
-            data[f"belief_{k}"] = self.belief[:n, k]
-        data["n_tied"] = self.ints[:n, 3]
-        data["n_stamped"] = self.ints[:n, 4]
-        data["human_done"] = self.flags[:n, 0]
-        data["robot_done"] = self.flags[:n, 1]
-        return pd.DataFrame(data)
-
-
-def _box_or_minus_one(k: int | None) -> int:
-    return -1 if k is None else int(k)
-
-
-@dataclass(frozen=True)
 class Tick:
-    """What happened in one control tick, handed to an ``on_tick`` callback (viewers, recorders)."""
+    """What happened in one control tick, handed to an ``on_tick`` callback (viewers, recorders).
 
-    index: int
-    t_s: float
-    world: World
-    hand_position: np.ndarray
-    tracked: Any
-    decision: Any
-    command: RobotCommand
-    distance_m: float
-    task: GiftWrapTask
+    ``row`` is the tick's log row (``teaming.episode_log.TickRow``); ``t_s``,
+    ``hand_position`` and ``distance_m`` read it.
+    """
+
+    __slots__ = ("index", "world", "task", "tracked", "decision", "command", "row")
+
+    def __init__(self, index: int, world: World, task: GiftWrapTask, tracked: Any, decision: Any,
+                 command: RobotCommand, row: TickRow) -> None:
+        self.index, self.world, self.task = index, world, task
+        self.tracked, self.decision, self.command, self.row = tracked, decision, command, row
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time at the end of the tick (s)."""
+        return self.row.t_s
+
+    @property
+    def hand_position(self) -> Any:
+        """The true hand (3,) m, world frame."""
+        return self.row.hand_position
+
+    @property
+    def distance_m(self) -> float:
+        """The paper's hand-to-end-effector distance this tick (m)."""
+        return self.row.distance_m
+
+
+class _Sensed:
+    """What ``begin_tick`` saw, kept for ``end_tick``."""
+
+    __slots__ = ("t_s", "hand", "tracked", "decision", "tool", "tool_velocity", "left_tool")
+
+    def __init__(self, t_s: float, hand: Any, tracked: Any, decision: Any, tool: Any, tool_velocity: Any,
+                 left_tool: Any) -> None:
+        self.t_s, self.hand, self.tracked, self.decision = t_s, hand, tracked, decision
+        self.tool, self.tool_velocity, self.left_tool = tool, tool_velocity, left_tool
 
 
 class Trial:
@@ -170,13 +160,13 @@ class Trial:
         self.dt_s = 1.0 / episode.control_hz
         self.substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
         self.max_ticks = int(math.ceil(episode.time_limit_s / self.dt_s - 1e-9))
-        self.log = EpisodeLog(self.max_ticks, task.n_boxes)
+        self.log = EpisodeLog(task.n_boxes)
         self.view = task_view(world, task, self.dt_s)
         self.sim_steps = 0
         self.ticks = 0
         self._hand_target = np.asarray(world.human.hand_position(), dtype=float)
         self._previous_hand = self._hand_target.copy()
-        self._pending: tuple[Any, ...] | None = None
+        self._pending: _Sensed | None = None
 
     @property
     def over(self) -> bool:
@@ -199,8 +189,9 @@ class Trial:
         # 2. what the robot sees
         tracked = self.tracker.observe(t, hand)
         # 3. the participant decides from the true world
-        tool_positions, tool_velocities, hand_points = world.robot.hand_states()   # rows: right, left
-        tool, tool_v, left_tool = tool_positions[0].copy(), tool_velocities[0].copy(), tool_positions[1].copy()
+        tool_positions, tool_velocities, hand_points = world.robot.hand_states()
+        tool, tool_v = tool_positions[_RIGHT].copy(), tool_velocities[_RIGHT].copy()
+        left_tool = tool_positions[_LEFT].copy()
         stamped, tied = task.stamped.copy(), task.tied.copy()
         decision = self.participant.decide(ParticipantView(
             t_s=t, dt_s=self.dt_s, hand_position=hand,
@@ -209,44 +200,34 @@ class Trial:
             robot_done=task.robot_done, robot_hand_points=hand_points))
         self._hand_target = np.asarray(decision.hand_target, dtype=float)
         obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool), TaskState(stamped, tied))
-        self._pending = (t, hand, tracked, decision, tool, tool_v, left_tool)
+        self._pending = _Sensed(t, hand, tracked, decision, tool, tool_v, left_tool)
         return obs
 
     def end_tick(self, command: RobotCommand) -> Tick:
         """4. apply the robot command; 5. task progress, distances, the log row."""
         if self._pending is None:
             raise RuntimeError("end_tick() called without begin_tick()")
-        t, hand, tracked, decision, tool, tool_v, left_tool = self._pending
-        self._pending = None
-        task, log = self.task, self.log
+        sensed, self._pending = self._pending, None
+        task, hand, decision = self.task, sensed.hand, sensed.decision
         self.world.robot.right.command_tool_velocity(np.asarray(command.tool_velocity_mps, dtype=float))
-        task.update(t, tool, decision.tied_now)
+        task.update(sensed.t_s, sensed.tool, decision.tied_now)
         self.proximity.update()
         distance = self.proximity.hand_to_end_effectors()
         clearance = self.proximity.min_clearance()
-        row = log.n
-        floats = log.floats[row]
-        floats[0] = t
-        floats[1:4] = hand
-        floats[4:7] = tracked.position
-        floats[7:10] = tool
-        floats[10:13] = left_tool
-        step = hand - self._previous_hand
-        # math.sqrt(v.dot(v)) is what np.linalg.norm computes for a vector, without its overhead
-        floats[13:] = (distance.distance_m, clearance.distance_m,
-                       math.sqrt(step.dot(step)) / self.dt_s, math.sqrt(tool_v.dot(tool_v)))
-        if command.belief is not None:
-            log.belief[row] = command.belief
-        log.ints[row] = (_box_or_minus_one(decision.goal_box), _box_or_minus_one(decision.tying_box),
-                         _box_or_minus_one(command.goal_box), int(task.tied.sum()),
-                         int(task.stamped.sum()))
-        log.flags[row] = (task.human_done, task.robot_done)
-        log.tracker_state.append(tracked.state)
-        log.activity.append(decision.activity)
-        log.n += 1
+        step, tool_v = hand - self._previous_hand, sensed.tool_velocity
+        row = TickRow(
+            t_s=sensed.t_s, hand_position=hand, tracked_position=sensed.tracked.position,
+            tracker_state=sensed.tracked.state, tool_position=sensed.tool, left_tool_position=sensed.left_tool,
+            distance_m=distance.distance_m, clearance_m=clearance.distance_m,
+            # math.sqrt(v.dot(v)) is what np.linalg.norm computes for a vector, without its overhead
+            hand_speed_mps=math.sqrt(step.dot(step)) / self.dt_s, tool_speed_mps=math.sqrt(tool_v.dot(tool_v)),
+            human_activity=decision.activity, human_goal_box=decision.goal_box,
+            human_tying_box=decision.tying_box, robot_goal_box=command.goal_box, belief=command.belief,
+            n_tied=int(task.tied.sum()), n_stamped=int(task.stamped.sum()),
+            human_done=task.human_done, robot_done=task.robot_done)
+        self.log.append(row)
         self._previous_hand = hand
-        tick = Tick(self.ticks, t, self.world, hand, tracked, decision, command,
-                    distance.distance_m, task)
+        tick = Tick(self.ticks, self.world, task, sensed.tracked, decision, command, row)
         self.ticks += 1
         return tick
 

@@ -33,7 +33,7 @@ from teaming.schedulers.base import (
 )
 from teaming.schedulers.registry import make as make_scheduler
 from teaming.seeds import trial_seed_sequence
-from teaming.sim.proximity import Proximity
+from teaming.sim.proximity import EXACT_WITHIN_M, Proximity
 from teaming.sim.tracker import Tracker
 from teaming.sim.world import World
 from teaming.task import GiftWrapTask
@@ -224,7 +224,8 @@ class Trial:
             human_activity=decision.activity, human_goal_box=decision.goal_box,
             human_tying_box=decision.tying_box, robot_goal_box=command.goal_box, belief=command.belief,
             n_tied=int(task.tied.sum()), n_stamped=int(task.stamped.sum()),
-            human_done=task.human_done, robot_done=task.robot_done)
+            human_done=task.human_done, robot_done=task.robot_done,
+            distance_is_bound=distance.is_bound, clearance_is_bound=clearance.is_bound)
         self.log.append(row)
         self._previous_hand = hand
         tick = Tick(self.ticks, self.world, task, sensed.tracked, decision, command, row)
@@ -287,7 +288,9 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
                             world.robot.right.home_tool_position, config.task)
         person = Participant(params, participant_rng, world.box_top_centres,
                              world.human.rest_hand_position)
-        proximity = Proximity.from_world(world)
+        # distances under the collision threshold must be exact: the margin is never below it
+        proximity = Proximity.from_world(
+            world, exact_within_m=max(EXACT_WITHIN_M, config.metrics.collision_threshold_m))
         trial = Trial(world, person, tracker, task, proximity, config.episode, config.metrics)
     except BaseException:
         world.close()

@@ -8,6 +8,10 @@ robot is still executing its tasks; idle percent = idle time / human trial
 duration. Beyond the paper (Lasota & Shah 2015): robot idle time, percent of
 concurrent motion, minimum clearance between any human and robot link, and the
 share of ticks the belief's top box is the one the person is heading for.
+
+The log's distances are exact under 0.30 m and lower bounds above it
+(``teaming.sim.proximity.EXACT_WITHIN_M``; docs/interfaces.md): every
+threshold count here is exact, and the minima are exact when under 0.30 m.
 """
 
 from __future__ import annotations

@@ -15,13 +15,11 @@ from hypothesis import strategies as st
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
-from teaming.sim.proximity import (
-    Distance,
-    Proximity,
-    _signed_distance,
-    _spheres_along_z,
-    _spheres_in_box,
-)
+from teaming.sim.fcl_shapes import spheres_along_z, spheres_in_box
+from teaming.sim.proximity import Distance, Proximity, _signed_distance
+
+EXACT = math.inf
+"""Margin that makes every query exact: these tests compare distances at any range."""
 
 ANALYTIC_TOLERANCE_M = 1e-4
 PYBULLET_TOLERANCE_M = 1e-3
@@ -72,7 +70,7 @@ def pybullet_distance(client: int, a: int, b: int, link_a: int | None = None,
 def pair(client: int, human_kind, human_size, robot_kind, robot_size) -> tuple[int, int, Proximity]:
     human = make_body(client, human_kind, human_size)
     robot = make_body(client, robot_kind, robot_size)
-    return human, robot, Proximity(client, human, [-1], robot, [-1])
+    return human, robot, Proximity(client, human, [-1], robot, [-1], exact_within_m=EXACT)
 
 
 @pytest.fixture
@@ -313,7 +311,7 @@ def two_arms(fresh, tmp_path: Path):
         str(tmp_path / "robot.urdf"), basePosition=[0.9, 0, 0], baseOrientation=[0, 0, 1, 0],
         flags=pybullet.URDF_USE_IMPLICIT_CYLINDER, physicsClientId=fresh,
     )
-    proximity = Proximity(fresh, human, [1], robot, [0, 1], mesh_dirs=[tmp_path])
+    proximity = Proximity(fresh, human, [1], robot, [0, 1], mesh_dirs=[tmp_path], exact_within_m=EXACT)
     return fresh, human, robot, proximity
 
 
@@ -361,7 +359,7 @@ def test_pruned_search_equals_brute_force_over_all_pairs(client, seed):
             linkJointTypes=[pybullet.JOINT_REVOLUTE] * 3, linkJointAxis=[[0, 0, 1]] * 3,
             physicsClientId=client,
         ))
-    proximity = Proximity(client, bodies[0], [1, 2], bodies[1], [0, 1])
+    proximity = Proximity(client, bodies[0], [1, 2], bodies[1], [0, 1], exact_within_m=EXACT)
     got = proximity.min_clearance()
     human, robot = proximity._human, proximity._robot
     brute = min(
@@ -385,7 +383,7 @@ def assert_covered(points, centres, radii):
 def test_bounding_spheres_cover_a_capsule(radius, length, max_count, seed):
     """Pruning is exact only if the spheres enclose the shape: check on points filling the capsule."""
     rng = np.random.default_rng(seed)
-    centres, radii = _spheres_along_z(radius, length, max_count)
+    centres, radii = spheres_along_z(radius, length, max_count)
     assert 1 <= len(radii) <= max_count
     box = rng.uniform(-1, 1, (4000, 3)) * [radius, radius, radius + 0.5 * length]
     axial = np.clip(box[:, 2], -0.5 * length, 0.5 * length)
@@ -401,7 +399,7 @@ def test_bounding_spheres_cover_a_box(extent, max_count, seed):
     rng = np.random.default_rng(seed)
     lower = rng.uniform(-0.5, 0.5, 3)
     upper = lower + np.asarray(extent)
-    centres, radii = _spheres_in_box(lower, upper, max_count)
+    centres, radii = spheres_in_box(lower, upper, max_count)
     assert 1 <= len(radii) <= max_count
     points = lower + rng.uniform(0, 1, (3000, 3)) * np.asarray(extent)
     corners = lower + np.array(np.meshgrid([0, 1], [0, 1], [0, 1])).reshape(3, -1).T * np.asarray(extent)
@@ -417,7 +415,7 @@ def test_from_world_reads_the_bodies_and_links_the_world_names(two_arms):
     )
     pybullet.resetJointState(human, 0, 0.7, physicsClientId=client)
     # the fixture's mesh lives in tmp_path: from_world must find it by the absolute path PyBullet keeps
-    proximity = Proximity.from_world(world)
+    proximity = Proximity.from_world(world, exact_within_m=EXACT)
     hand = proximity.hand_to_end_effectors()
     expected = min(pybullet_distance(client, human, robot, 1, link) for link in (0, 1))
     assert hand.distance_m == pytest.approx(expected, abs=PYBULLET_TOLERANCE_M + 2 * CORNER_ROUNDING_M["box"])
@@ -432,7 +430,7 @@ def lab():
     from teaming.sim.world import SceneConfig, World
 
     with World(SceneConfig()) as world:
-        yield world, Proximity.from_world(world)
+        yield world, Proximity.from_world(world, exact_within_m=EXACT)
 
 
 def hand_targets(world) -> dict[str, np.ndarray]:
@@ -520,7 +518,7 @@ def test_batched_rotation_matrices_equal_pybullets_exactly():
     """The batched quaternion->matrix conversion is Bullet's own arithmetic (seeded quaternions)."""
     import pybullet
 
-    from teaming.sim.proximity import rotation_matrices
+    from teaming.sim.link_placement import rotation_matrices
 
     rng = np.random.default_rng(7)
     q = rng.normal(size=(500, 4))

@@ -53,6 +53,11 @@ class EpisodeConfig:
     """Control tick rate: prediction and robot action (the paper's 50 Hz)."""
     time_limit_s: float = 180.0
     """A trial still running at this time ends with ``completed = false``."""
+    stall_after_s: float = 30.0
+    """A trial in which, for this long, nothing is tied or stamped, the person is not tying and
+    the stamping arm stands still (tool slower than ``[metrics] robot_idle_speed_mps``, whatever
+    the scheduler commands) cannot finish: it ends there, ``end_reason = "stalled"``. Longer than
+    any wait of a trial that finishes (a bow takes 6-22 s, tying resets the clock); ``inf``: never."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.control_hz) and self.control_hz > 0):
@@ -60,6 +65,10 @@ class EpisodeConfig:
         if not (np.isfinite(self.time_limit_s) and self.time_limit_s > 0):
             raise ValueError(
                 f"EpisodeConfig.time_limit_s = {self.time_limit_s!r}: expected a duration > 0 s"
+            )
+        if not self.stall_after_s > 0:  # NaN fails too; inf is allowed
+            raise ValueError(
+                f"EpisodeConfig.stall_after_s = {self.stall_after_s!r}: expected a duration > 0 s (inf: never)"
             )
 
 
@@ -167,11 +176,32 @@ class Trial:
         self._hand_target = np.asarray(world.human.hand_position(), dtype=float)
         self._previous_hand = self._hand_target.copy()
         self._pending: _Sensed | None = None
+        self._active_s = 0.0  # last time of a tie, a stamp, tying or robot motion
+        self._progress = 0
+        self.stalled = False
 
     @property
     def over(self) -> bool:
-        """Both parties done, or the time limit reached."""
-        return self.task.done or self.ticks >= self.max_ticks
+        """Both parties done, the time limit reached, or the trial stalled."""
+        return self.task.done or self.ticks >= self.max_ticks or self.stalled
+
+    @property
+    def end_reason(self) -> str:
+        """Why the trial ended: "completed", "stalled" or "time_limit" ("running" before its end)."""
+        if self.task.done:
+            return "completed"
+        if self.stalled:
+            return "stalled"
+        return "time_limit" if self.ticks >= self.max_ticks else "running"
+
+    def _check_stall(self, row: TickRow) -> None:
+        """Note activity this tick; mark the trial stalled after ``stall_after_s`` without any."""
+        t_s, progress = row.t_s, row.n_tied + row.n_stamped
+        if (progress != self._progress or row.human_activity == "tie"
+                or row.tool_speed_mps >= self.metrics_config.robot_idle_speed_mps):
+            self._progress, self._active_s = progress, t_s
+        elif t_s - self._active_s >= self.episode.stall_after_s - 1e-9:
+            self.stalled = True
 
     def begin_tick(self) -> Observation:
         """Physics, tracker and participant for the next tick; the scheduler's observation."""
@@ -227,6 +257,7 @@ class Trial:
             human_done=task.human_done, robot_done=task.robot_done,
             distance_is_bound=distance.is_bound, clearance_is_bound=clearance.is_bound)
         self.log.append(row)
+        self._check_stall(row)
         self._previous_hand = hand
         tick = Tick(self.ticks, self.world, task, sensed.tracked, decision, command, row)
         self.ticks += 1
@@ -236,7 +267,7 @@ class Trial:
         """The log and metrics of the ticks run so far."""
         frame = self.log.to_frame()
         metrics = episode_metrics(frame, self.metrics_config, self.dt_s, self.task.human_done_s,
-                                  self.task.robot_done_s)
+                                  self.task.robot_done_s, end_reason=self.end_reason)
         info = {"stamp_times_s": self.task.stamp_times_s.tolist(),
                 "tie_times_s": self.task.tie_times_s.tolist()}
         return TrialResult(metrics=metrics, log=frame, sim_steps=self.sim_steps, info=info)
@@ -244,7 +275,7 @@ class Trial:
 
 def run_episode(trial: Trial, scheduler: Scheduler, scheduler_rng: np.random.Generator,
                 on_tick: Callable[[Tick], None] | None = None) -> TrialResult:
-    """Run ``trial`` with ``scheduler`` to completion or its time limit; its log and metrics.
+    """Run ``trial`` with ``scheduler`` to completion, a stall or its time limit; its log and metrics.
 
     ``on_tick``, if given, is called at the end of every tick (after logging).
     """

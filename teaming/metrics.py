@@ -37,6 +37,7 @@ METRIC_NAMES: tuple[str, ...] = (
     "concurrent_motion_pct",
     "prediction_accuracy",
     "completed",
+    "end_reason",
 )
 """Every metric ``episode_metrics`` returns, in the column order of ``episodes.csv``."""
 
@@ -111,13 +112,21 @@ def prediction_accuracy(log: pd.DataFrame) -> float:
     return float(np.mean(top == goal[valid].astype(int)))
 
 
+END_REASONS: tuple[str, ...] = ("completed", "time_limit", "stalled")
+"""Why a trial ended (the ``end_reason`` metric): both parties done, the time limit, or a
+stall (``teaming.episode.EpisodeConfig.stall_after_s``)."""
+
+
 def episode_metrics(log: pd.DataFrame, config: MetricsConfig, dt_s: float,
-                    human_done_s: float | None, robot_done_s: float | None) -> dict[str, Any]:
+                    human_done_s: float | None, robot_done_s: float | None,
+                    end_reason: str | None = None) -> dict[str, Any]:
     """Every metric of ``METRIC_NAMES`` for one trial's per-tick ``log``.
 
     ``dt_s`` is the control period; ``human_done_s`` / ``robot_done_s`` are the
     times the person's and the robot's work ended (None if it never did: the
-    trial hit its time limit, and the durations are the time limit).
+    trial ended at its time limit or a stall, and the durations are the time it
+    ran). ``end_reason``: one of ``END_REASONS`` (default: "completed" if both
+    are done, else "time_limit").
     """
     n_ticks = len(log)
     t_end = float(log["t_s"].iloc[-1]) if n_ticks else 0.0
@@ -150,4 +159,5 @@ def episode_metrics(log: pd.DataFrame, config: MetricsConfig, dt_s: float,
         ) if total_s > 0 else 0.0,
         "prediction_accuracy": prediction_accuracy(log),
         "completed": bool(completed),
+        "end_reason": end_reason if end_reason is not None else ("completed" if completed else "time_limit"),
     }

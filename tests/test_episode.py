@@ -17,6 +17,7 @@ from teaming.episode import (
     run_trial,
     substeps_per_tick,
 )
+from teaming.schedulers.base import RobotCommand, Scheduler
 from teaming.schedulers.registry import available
 from teaming.sim.robot import WAM_JOINT_LIMITS_RAD
 
@@ -99,6 +100,7 @@ def test_different_participants_and_seeds_differ():
 def test_time_limit_ends_an_unfinished_trial_as_not_completed():
     result = run_trial(dataclasses.replace(CONFIG, episode=EpisodeConfig(time_limit_s=5.0)), 0, "fixed")
     assert result.metrics["completed"] is False
+    assert result.metrics["end_reason"] == "time_limit"
     assert result.metrics["total_duration_s"] == pytest.approx(5.0)
     assert len(result.log) == 250
 
@@ -107,3 +109,43 @@ def test_control_period_must_be_whole_physics_steps():
     assert substeps_per_tick(250.0, 50.0) == 5
     with pytest.raises(ValueError, match="whole number of physics steps"):
         substeps_per_tick(240.0, 50.0)
+
+
+class NeverMoves(Scheduler):
+    """A robot method that never moves the robot."""
+
+    def reset(self, task, rng) -> None:
+        """Nothing to prepare."""
+
+    def act(self, obs) -> RobotCommand:
+        """Stand still."""
+        return RobotCommand(np.zeros(3))
+
+
+def test_a_trial_that_cannot_finish_ends_as_stalled_not_at_the_time_limit():
+    """The person ties every box (each tie, and tying, resets the clock); then nothing moves for
+    ``stall_after_s`` and the trial ends there with end_reason "stalled"."""
+    config = dataclasses.replace(CONFIG, episode=EpisodeConfig(time_limit_s=180.0, stall_after_s=3.0))
+    parts = build_trial(config, 0, "fixed")
+    try:
+        result = run_episode(parts.trial, NeverMoves(), parts.scheduler_rng)
+    finally:
+        parts.world.close()
+    metrics, log = result.metrics, result.log
+    assert metrics["end_reason"] == "stalled" and metrics["completed"] is False
+    assert log["n_stamped"].iloc[-1] == 0 and log["n_tied"].iloc[-1] == 4
+    last_tie_s = max(result.info["tie_times_s"])
+    last_tying_s = log["t_s"][log["human_activity"] == "tie"].max()
+    assert log["t_s"].iloc[-1] == pytest.approx(max(last_tie_s, last_tying_s) + 3.0, abs=0.021)
+    assert log["t_s"].iloc[-1] < 180.0
+
+
+def test_a_finished_trial_ends_as_completed(default_trial):
+    name, (result, _, _) = default_trial
+    assert result.metrics["end_reason"] == "completed"
+
+
+def test_stall_after_must_be_a_positive_duration():
+    with pytest.raises(ValueError, match="stall_after_s = 0"):
+        EpisodeConfig(stall_after_s=0.0)
+    assert EpisodeConfig(stall_after_s=float("inf")).stall_after_s == float("inf")

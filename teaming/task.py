@@ -12,6 +12,7 @@ there); the person's with their last tie.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,11 @@ class GiftWrapTask:
         # box_size_m is (along y, along x, height): see docs/interfaces.md.
         self.half_footprint_xy = np.array([box_size_m[1] / 2.0, box_size_m[0] / 2.0])
         self.home_tool_position = np.asarray(home_tool_position, dtype=float)
+        # the per-tick test as floats: numpy's overhead dwarfs the arithmetic on 4 boxes
+        self._tops = [tuple(float(v) for v in top) for top in self.box_top_centres]
+        self._half_x, self._half_y = (float(v) for v in self.half_footprint_xy)
+        self._home = tuple(float(v) for v in self.home_tool_position)
+        self._n_stamped = self._n_tied = 0
         self.restricted = gift_wrap_restriction(n)
         self.stamped = np.zeros(n, dtype=bool)
         self.tied = np.zeros(n, dtype=bool)
@@ -78,27 +84,32 @@ class GiftWrapTask:
         return self.robot_done and self.human_done
 
     def box_under_tool(self, tool_position: NDArray[np.float64]) -> int | None:
-        """The box whose footprint the tool is over, at working height or lower; else None."""
-        offset = tool_position[:2] - self.box_top_centres[:, :2]
-        inside = np.all(np.abs(offset) <= self.half_footprint_xy, axis=1)
-        low = tool_position[2] - self.box_top_centres[:, 2] <= self.config.working_height_m
-        hits = np.flatnonzero(inside & low)
-        return int(hits[0]) if hits.size else None
+        """The box whose footprint the tool is over, at working height or lower; else None
+        (the first such box by index)."""
+        x, y, z = (float(v) for v in tool_position)
+        height_m = self.config.working_height_m
+        for k, (top_x, top_y, top_z) in enumerate(self._tops):
+            if abs(x - top_x) <= self._half_x and abs(y - top_y) <= self._half_y and z - top_z <= height_m:
+                return k
+        return None
 
     def update(self, t_s: float, tool_position: NDArray[np.float64], tied_now: int | None) -> None:
         """Register a stamp if the tip touches a box top, a tie the person completed, completion."""
         k = self.box_under_tool(tool_position)
         if k is not None and not self.stamped[k]:
-            if tool_position[2] - self.box_top_centres[k, 2] <= self.config.touch_tolerance_m:
+            if float(tool_position[2]) - self._tops[k][2] <= self.config.touch_tolerance_m:
                 self.stamped[k] = True
                 self.stamp_times_s[k] = t_s
+                self._n_stamped += 1
         if tied_now is not None:
             if self.tied[tied_now]:
                 raise RuntimeError(f"box {tied_now} tied twice at t = {t_s:.2f} s")
             self.tied[tied_now] = True
             self.tie_times_s[tied_now] = t_s
-        if self.human_done_s is None and self.tied.all():
+            self._n_tied += 1
+        n = len(self._tops)
+        if self.human_done_s is None and self._n_tied == n:
             self.human_done_s = t_s
-        if self.robot_done_s is None and self.stamped.all():
-            if np.linalg.norm(tool_position - self.home_tool_position) <= self.config.home_tolerance_m:
+        if self.robot_done_s is None and self._n_stamped == n:
+            if math.dist(tool_position, self._home) <= self.config.home_tolerance_m:
                 self.robot_done_s = t_s

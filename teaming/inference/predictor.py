@@ -78,6 +78,10 @@ class GoalPredictor:
         self._log_prior = log_prior
         self._log_prior.setflags(write=False)
         self._points = np.empty((2, self._targets.dim))
+        # one target per goal in 3-D (the gift-wrap boxes): the per-tick maths in plain floats
+        self._single_targets = (
+            [tuple(t) for t in self._targets.targets_m[:, 0, :].tolist()]
+            if self._targets.max_targets == 1 and self._targets.dim == 3 else None)
         self.reset()
 
     # -- state ---------------------------------------------------------------
@@ -192,6 +196,8 @@ class GoalPredictor:
         """The per-tick log-likelihood increment ``(n_goals,)`` of displacement ``u`` at ``x``:
         the one hook a subclass replaces to read other states (e.g. the teleop predictor's
         poses); the checks, the log-space update and the cap stay the base class's."""
+        if self._single_targets is not None:
+            return self._single_target_log_likelihoods(x, u)
         targets = self._targets
         # Positions before and after the tick, against every target slot at once.
         points = self._points
@@ -205,6 +211,34 @@ class GoalPredictor:
         else:
             values = values[:, :, 0]
         return self._scale * (values[0] - values[1])
+
+    def _single_target_log_likelihoods(self, x: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``_log_likelihoods`` for one 3-D target per goal, in floats: the same operations in
+        the same order as the vectorised path (``DistanceCost.tick_values``), so the same
+        numbers (a test checks it bit for bit), without numpy's per-call overhead on
+        (2, n_goals) arrays."""
+        cost = self._cost
+        far_slope = cost.far_slope
+        curvature = cost.weight * cost.linear_slope / (2.0 * cost.delta_m)
+        constant = 0.5 * cost.weight * cost.linear_slope * cost.delta_m
+        near_slope = 2.0 * curvature
+        delta_m, step_m, scale = cost.delta_m, cost.step_m, self._scale
+        before = x.tolist()
+        after = [a + b for a, b in zip(before, u.tolist())]
+        x0, x1, x2 = before
+        y0, y1, y2 = after
+        increments = []
+        for t0, t1, t2 in self._single_targets:
+            # numpy's einsum sums a 3-vector's squares as (x^2 + z^2) + y^2: so do we, for the same bits
+            a0, a1, a2, b0, b1, b2 = x0 - t0, x1 - t1, x2 - t2, y0 - t0, y1 - t1, y2 - t2
+            d = math.sqrt((a0 * a0 + a2 * a2) + a1 * a1)
+            d_after = math.sqrt((b0 * b0 + b2 * b2) + b1 * b1)
+            inside, inside_after = max(delta_m - d, 0.0), max(delta_m - d_after, 0.0)
+            value = far_slope * d + curvature * inside * inside - constant
+            q_value = (far_slope * d_after + curvature * inside_after * inside_after - constant
+                       + step_m * (far_slope - near_slope * inside_after))
+            increments.append(scale * (value - q_value))
+        return np.array(increments)
 
     def _apply_cap(self) -> None:
         """Hold every probability at or below ``max(cap, 1 / n_active)``.

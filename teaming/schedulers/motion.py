@@ -11,6 +11,8 @@ every waypoint and peaks at the segment's speed limit. Planning takes
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,21 +73,30 @@ class Trajectory:
             raise ValueError("durations_s must have one entry per segment")
         self.starts_s = np.concatenate([[0.0], np.cumsum(self.durations_s)])
         self.duration_s = float(self.starts_s[-1])
+        # the per-tick sampling in plain floats (3-vectors cost more in numpy calls than in maths)
+        self._points = [tuple(p) for p in self.waypoints.tolist()]
+        self._starts = self.starts_s.tolist()
+        self._durations = self.durations_s.tolist()
+
+    def sample_floats(self, t_s: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``sample`` as (x, y, z) tuples of floats."""
+        if t_s >= self.duration_s:
+            return self._points[-1], (0.0, 0.0, 0.0)
+        t_s = max(t_s, 0.0)
+        i = bisect.bisect_right(self._starts, t_s) - 1
+        p0, p1 = self._points[i], self._points[i + 1]
+        T = self._durations[i]
+        if T <= 0.0:
+            return p1, (0.0, 0.0, 0.0)
+        tau = (t_s - self._starts[i]) / T
+        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / T
+        return (tuple(a + s * (b - a) for a, b in zip(p0, p1)), tuple(ds * (b - a) for a, b in zip(p0, p1)))
 
     def sample(self, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Reference position (m) and velocity (m/s) at ``t_s`` after the start."""
-        if t_s >= self.duration_s:
-            return self.waypoints[-1].copy(), np.zeros(3)
-        t_s = max(t_s, 0.0)
-        i = int(np.searchsorted(self.starts_s, t_s, side="right") - 1)
-        p0, p1 = self.waypoints[i], self.waypoints[i + 1]
-        T = self.durations_s[i]
-        if T <= 0.0:
-            return p1.copy(), np.zeros(3)
-        tau = (t_s - self.starts_s[i]) / T
-        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-        ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / T
-        return p0 + s * (p1 - p0), ds * (p1 - p0)
+        position, velocity = self.sample_floats(t_s)
+        return np.array(position), np.array(velocity)
 
 
 def plan_path(points: NDArray[np.float64], speeds_mps: NDArray[np.float64],
@@ -168,10 +179,11 @@ class TrajectoryFollower:
 
     def command(self, t_s: float, tool_position: NDArray[np.float64]) -> NDArray[np.float64]:
         """Tool velocity (m/s) for time ``t_s`` given where the tool is."""
-        p_ref, v_ref = self.trajectory.sample(t_s - self.t0_s)
-        return v_ref + self.gain_per_s * (p_ref - tool_position)
+        p_ref, v_ref = self.trajectory.sample_floats(t_s - self.t0_s)
+        gain = self.gain_per_s
+        return np.array([v + gain * (p - x) for v, p, x in zip(v_ref, p_ref, np.asarray(tool_position, dtype=float).tolist())])
 
     def finished(self, t_s: float, tool_position: NDArray[np.float64], tolerance_m: float) -> bool:
         """True once the trajectory's time is up and the tool is at its end."""
         return (t_s - self.t0_s >= self.trajectory.duration_s
-                and float(np.linalg.norm(tool_position - self.trajectory.waypoints[-1])) <= tolerance_m)
+                and math.dist(tool_position, self.trajectory.waypoints[-1]) <= tolerance_m)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from teaming.inference.cost import GoalTargets
 from teaming.inference.restriction import TeamingAction, teaming_action
 from teaming.schedulers.base import (
     Observation,
@@ -89,7 +90,8 @@ class PolicyScheduler(Scheduler):
         self.started_stamps: list[tuple[float, int]] = []
         self.aborted_stamps: list[tuple[float, int]] = []
         n = task.n_boxes
-        self._targets = task.approach[:, None, :]  # (n robot goals, 1 target, 3)
+        # (n robot goals, 1 target, 3), checked and padded once, not every tick
+        self._targets = GoalTargets.from_sequence(task.approach[:, None, :])
         self._no_restriction = np.zeros((1, n), dtype=bool)
 
     # -- the primitive -----------------------------------------------------------------

@@ -50,25 +50,32 @@ class HandGoalPredictor:
         self._predictor = GoalPredictor([t[None, :] for t in self.targets], cost=cost, cap=cap,
                                         prediction_scale=config.prediction_scale)
         self._removed = np.zeros(n, dtype=bool)
+        self._n_removed = 0
         self._last: NDArray[np.float64] | None = None
         self._states = ("tracked", "inferred") if config.use_inferred else ("tracked",)
         self.belief = self._predictor.belief.copy()
 
     def observe(self, obs: Observation) -> NDArray[np.float64]:
         """Remove newly tied boxes, learn from the tracked hand, return the belief."""
-        newly_tied = obs.task.tied & ~self._removed
-        for k in np.flatnonzero(newly_tied):
-            self._removed[k] = True
-            if not self._removed.all():
-                self._predictor.remove(int(k))
-        if self._removed.all():
+        tied = obs.task.tied
+        if self._n_removed < len(self._removed) and tied.sum() > self._n_removed:
+            for k in np.flatnonzero(tied & ~self._removed):
+                self._removed[k] = True
+                self._n_removed += 1
+                if not self._removed.all():
+                    self._predictor.remove(int(k))
+        if self._n_removed == len(self._removed):
             self.belief = np.zeros_like(self.belief)
             return self.belief
         hand = obs.tracked_hand
+        belief = None
         if hand.state in self._states:
             x = np.asarray(hand.position, dtype=float)
             if self._last is not None:
-                self._predictor.update(self._last, x - self._last)
+                belief = self._predictor.update(self._last, x - self._last)
             self._last = x
-        self.belief = np.where(self._removed, 0.0, self._predictor.belief)
+        if belief is None:
+            belief = self._predictor.belief
+        # a removed goal's probability is exactly 0 already (log -inf); where() only if any is
+        self.belief = np.where(self._removed, 0.0, belief) if self._n_removed else belief
         return self.belief

@@ -172,15 +172,17 @@ class Tracker:
 
     def reset(self) -> None:
         """Forget all samples and counts (the next ``observe`` starts afresh); the rng runs on."""
-        self._pending: deque[tuple[int, NDArray[np.float64]]] = deque()
+        # Points are (x, y, z) tuples of floats: per-axis arithmetic on 3-vectors costs less
+        # in plain floats than numpy's per-call overhead, and gives the same numbers.
+        self._pending: deque[tuple[int, Point]] = deque()
         self._held_index: int | None = None
-        self._held_position = np.zeros(3)
+        self._held_position: Point = (0.0, 0.0, 0.0)
         self._reported_index: int | None = None
         self._next_index = 0
         self._burst_end_index = 0
-        self._bias_m = np.zeros(3)
+        self._bias_m: Point = (0.0, 0.0, 0.0)
         self._last_t_s = -math.inf
-        self._last_position = np.zeros(3)
+        self._last_position: Point = (0.0, 0.0, 0.0)
         self._n_samples = self._n_dropped = self._n_bursts = 0
 
     @property
@@ -190,8 +192,8 @@ class Tracker:
 
     def observe(self, t_s: float, true_position: ArrayLike) -> TrackedHand:
         """What the tracker reports at ``t_s`` (s, non-decreasing) of a hand at ``true_position`` (3,) m."""
-        position = np.array(true_position, dtype=np.float64)  # a copy: kept for interpolation
-        if position.shape != (3,) or not np.all(np.isfinite(position)):
+        position = _point(true_position)
+        if position is None:
             raise ValueError(f"true_position = {true_position!r}: expected 3 finite coordinates (m)")
         if not math.isfinite(t_s) or t_s < self._last_t_s:
             raise ValueError(
@@ -217,40 +219,40 @@ class Tracker:
             state = "inferred"
         else:
             state = "tracked"
-        return TrackedHand(self._held_position.copy(), state, age_s, new_sample)
+        return TrackedHand(np.array(self._held_position), state, age_s, new_sample)
 
-    def _prime(self, t_s: float, position: NDArray[np.float64]) -> None:
+    def _prime(self, t_s: float, position: Point) -> None:
         """First call: the latest sample already visible at ``t_s``, of a hand still at ``position``."""
         rate = self.config.rate_hz
         index = math.floor((t_s - self.config.latency_s) * rate + _SAMPLE_EPS)
-        self._bias_m = self.config.bias_sd_m * self._rng.standard_normal(3)
+        sd = self.config.bias_sd_m
+        self._bias_m = tuple(sd * v for v in self._rng.standard_normal(3).tolist())
         self._last_position = position
         self._burst_end_index = index
         self._take_sample(index, position, delivered=True)
         self._held_index, self._held_position = self._pending.popleft()
         self._next_index = index + 1
 
-    def _interpolate(
-        self, sample_t_s: float, t_s: float, position: NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+    def _interpolate(self, sample_t_s: float, t_s: float, position: Point) -> Point:
         """True hand at ``sample_t_s``, linear between the previous call and this one."""
         span_s = t_s - self._last_t_s
         if not math.isfinite(span_s) or span_s <= 0:
             return position
         weight = min(max((sample_t_s - self._last_t_s) / span_s, 0.0), 1.0)
-        return self._last_position + weight * (position - self._last_position)
+        return tuple(last + weight * (now - last) for last, now in zip(self._last_position, position))
 
-    def _take_sample(self, index: int, position: NDArray[np.float64], delivered: bool = False) -> None:
+    def _take_sample(self, index: int, position: Point, delivered: bool = False) -> None:
         """Draw sample ``index`` (burst start and length, bias step, noise); queue it unless dropped.
 
         A burst starting at sample k with length D drops the samples taken in
         [k / rate_hz, k / rate_hz + D): ceil(rate_hz * D) of them, k included.
         ``delivered`` forces the sample through (the priming sample).
         """
-        uniforms = self._rng.random(2)
-        normals = self._rng.standard_normal(6)
+        uniforms = self._rng.random(2).tolist()
+        normals = self._rng.standard_normal(6).tolist()
         config = self.config
-        self._bias_m = self._bias_decay * self._bias_m + self._bias_step_sd_m * normals[:3]
+        decay, step_sd = self._bias_decay, self._bias_step_sd_m
+        self._bias_m = tuple(decay * b + step_sd * n for b, n in zip(self._bias_m, normals[:3]))
         self._n_samples += 1
         if not delivered:
             if index >= self._burst_end_index and uniforms[0] < config.dropout_prob:
@@ -262,4 +264,21 @@ class Tracker:
             if index < self._burst_end_index:
                 self._n_dropped += 1
                 return
-        self._pending.append((index, position + self._bias_m + config.noise_m * normals[3:]))
+        noise_m = config.noise_m
+        self._pending.append(
+            (index, tuple(p + b + noise_m * n for p, b, n in zip(position, self._bias_m, normals[3:]))))
+
+
+Point = tuple[float, float, float]
+"""A position (x, y, z) in m, as plain floats."""
+
+
+def _point(position: ArrayLike) -> Point | None:
+    """``position`` as three finite floats, or None if it is not that."""
+    try:
+        x, y, z = (float(v) for v in position)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        return None
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return None
+    return (x, y, z)

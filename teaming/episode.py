@@ -9,6 +9,9 @@ order of one 50 Hz control tick (docs/interfaces.md, ../shared/DESIGN.md):
 3. the participant reads the true world and decides;
 4. the scheduler reads the observation (tracked hand) and commands the robot;
 5. the task registers stamps and ties, proximity measures, a log row is kept.
+
+A trial ends when both parties are done, at its time limit, or when it has
+stalled (``EpisodeConfig.stall_after_s``); ``Trial.end_reason`` says which.
 """
 
 from __future__ import annotations
@@ -253,7 +256,7 @@ class Trial:
             hand_speed_mps=math.sqrt(step.dot(step)) / self.dt_s, tool_speed_mps=math.sqrt(tool_v.dot(tool_v)),
             human_activity=decision.activity, human_goal_box=decision.goal_box,
             human_tying_box=decision.tying_box, robot_goal_box=command.goal_box, belief=command.belief,
-            n_tied=int(task.tied.sum()), n_stamped=int(task.stamped.sum()),
+            n_tied=task.n_tied, n_stamped=task.n_stamped,
             human_done=task.human_done, robot_done=task.robot_done,
             distance_is_bound=distance.is_bound, clearance_is_bound=clearance.is_bound)
         self.log.append(row)

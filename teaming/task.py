@@ -69,6 +69,16 @@ class GiftWrapTask:
         return int(self.stamped.shape[0])
 
     @property
+    def n_stamped(self) -> int:
+        """Boxes stamped so far."""
+        return self._n_stamped
+
+    @property
+    def n_tied(self) -> int:
+        """Boxes tied so far."""
+        return self._n_tied
+
+    @property
     def robot_done(self) -> bool:
         """Every box stamped and the arm back home."""
         return self.robot_done_s is not None

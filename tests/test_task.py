@@ -29,6 +29,8 @@ def test_stamp_counts_only_on_touch_inside_the_footprint():
     task.update(1.2, TOPS[1] + [0.02, 0.05, 0.004], None)
     assert task.stamped.tolist() == [False, True, False, False]
     assert task.stamp_times_s[1] == 1.2
+    task.update(1.3, TOPS[1] + [0.0, 0.0, 0.0], 2)  # the same box again, and a tie
+    assert (task.n_stamped, task.n_tied) == (1, 1) == (task.stamped.sum(), task.tied.sum())
 
 
 def test_box_under_tool_needs_working_height():

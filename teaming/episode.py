@@ -9,6 +9,9 @@ order of one 50 Hz control tick (docs/interfaces.md, ../shared/DESIGN.md):
 3. the participant reads the true world and decides;
 4. the scheduler reads the observation (tracked hand) and commands the robot;
 5. the task registers stamps and ties, proximity measures, a log row is kept.
+
+A trial ends when both parties are done, at its time limit, or when it has
+stalled (``EpisodeConfig.stall_after_s``); ``Trial.end_reason`` says which.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 import pandas as pd
 
+from teaming.episode_log import EpisodeLog, TickRow
 from teaming.human import Participant, ParticipantView, Population
 from teaming.metrics import MetricsConfig, episode_metrics
 from teaming.schedulers.base import (
@@ -32,13 +36,16 @@ from teaming.schedulers.base import (
 )
 from teaming.schedulers.registry import make_for
 from teaming.seeds import trial_seed_sequence
-from teaming.sim.proximity import Proximity
+from teaming.sim.proximity import EXACT_WITHIN_M, Proximity
 from teaming.sim.tracker import Tracker
 from teaming.sim.world import World
 from teaming.task import GiftWrapTask
 
 if TYPE_CHECKING:
     from teaming.config import ExperimentConfig
+
+_RIGHT, _LEFT = 0, 1
+"""Rows of ``Herb.hand_states()``: the stamping (right) arm, then the left."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +56,11 @@ class EpisodeConfig:
     """Control tick rate: prediction and robot action (the paper's 50 Hz)."""
     time_limit_s: float = 180.0
     """A trial still running at this time ends with ``completed = false``."""
+    stall_after_s: float = 30.0
+    """A trial in which, for this long, nothing is tied or stamped, the person is not tying and
+    the stamping arm stands still (tool slower than ``[metrics] robot_idle_speed_mps``, whatever
+    the scheduler commands) cannot finish: it ends there, ``end_reason = "stalled"``. Longer than
+    any wait of a trial that finishes (a bow takes 6-22 s, tying resets the clock); ``inf``: never."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.control_hz) and self.control_hz > 0):
@@ -56,6 +68,10 @@ class EpisodeConfig:
         if not (np.isfinite(self.time_limit_s) and self.time_limit_s > 0):
             raise ValueError(
                 f"EpisodeConfig.time_limit_s = {self.time_limit_s!r}: expected a duration > 0 s"
+            )
+        if not self.stall_after_s > 0:  # NaN fails too; inf is allowed
+            raise ValueError(
+                f"EpisodeConfig.stall_after_s = {self.stall_after_s!r}: expected a duration > 0 s (inf: never)"
             )
 
 
@@ -98,59 +114,45 @@ def task_view(world: World, task: GiftWrapTask, control_dt_s: float) -> TaskView
     )
 
 
-class EpisodeLog:
-    """Per-tick columns, preallocated for the time limit (docs/interfaces.md lists them)."""
-
-    FLOAT_COLUMNS = ("t_s", "hand_x", "hand_y", "hand_z", "tracked_x", "tracked_y", "tracked_z",
-                     "tool_x", "tool_y", "tool_z", "left_x", "left_y", "left_z", "distance_m",
-                     "clearance_m", "hand_speed_mps", "tool_speed_mps")
-
-    def __init__(self, max_ticks: int, n_boxes: int):
-        self.n = 0
-        self.n_boxes = n_boxes
-        self.floats = np.full((max_ticks, len(self.FLOAT_COLUMNS)), np.nan)
-        self.belief = np.full((max_ticks, n_boxes), np.nan)
-        self.ints = np.full((max_ticks, 5), -1, dtype=np.int64)  # goal, tying, robot goal, n_tied, n_stamped
-        self.flags = np.zeros((max_ticks, 2), dtype=bool)  # human_done, robot_done
-        self.tracker_state: list[str] = []
-        self.activity: list[str] = []
-
-    def to_frame(self) -> pd.DataFrame:
-        """The log as a DataFrame, one row per tick (missing boxes as NaN, not -1)."""
-        n = self.n
-        data: dict[str, Any] = {c: self.floats[:n, i] for i, c in enumerate(self.FLOAT_COLUMNS)}
-        data["tracker_state"] = self.tracker_state
-        data["human_activity"] = self.activity
-        for i, c in enumerate(("human_goal_box", "human_tying_box", "robot_goal_box")):
-            col = self.ints[:n, i].astype(float)
-            col[col < 0] = np.nan
-            data[c] = col
-        for k in range(self.n_boxes):
-            data[f"belief_{k}"] = self.belief[:n, k]
-        data["n_tied"] = self.ints[:n, 3]
-        data["n_stamped"] = self.ints[:n, 4]
-        data["human_done"] = self.flags[:n, 0]
-        data["robot_done"] = self.flags[:n, 1]
-        return pd.DataFrame(data)
-
-
-def _box_or_minus_one(k: int | None) -> int:
-    return -1 if k is None else int(k)
-
-
-@dataclass(frozen=True)
 class Tick:
-    """What happened in one control tick, handed to an ``on_tick`` callback (viewers, recorders)."""
+    """What happened in one control tick, handed to an ``on_tick`` callback (viewers, recorders).
 
-    index: int
-    t_s: float
-    world: World
-    hand_position: np.ndarray
-    tracked: Any
-    decision: Any
-    command: RobotCommand
-    distance_m: float
-    task: GiftWrapTask
+    ``row`` is the tick's log row (``teaming.episode_log.TickRow``); ``t_s``,
+    ``hand_position`` and ``distance_m`` read it.
+    """
+
+    __slots__ = ("index", "world", "task", "tracked", "decision", "command", "row")
+
+    def __init__(self, index: int, world: World, task: GiftWrapTask, tracked: Any, decision: Any,
+                 command: RobotCommand, row: TickRow) -> None:
+        self.index, self.world, self.task = index, world, task
+        self.tracked, self.decision, self.command, self.row = tracked, decision, command, row
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time at the end of the tick (s)."""
+        return self.row.t_s
+
+    @property
+    def hand_position(self) -> Any:
+        """The true hand (3,) m, world frame."""
+        return self.row.hand_position
+
+    @property
+    def distance_m(self) -> float:
+        """The paper's hand-to-end-effector distance this tick (m)."""
+        return self.row.distance_m
+
+
+class _Sensed:
+    """What ``begin_tick`` saw, kept for ``end_tick``."""
+
+    __slots__ = ("t_s", "hand", "tracked", "decision", "tool", "tool_velocity", "left_tool")
+
+    def __init__(self, t_s: float, hand: Any, tracked: Any, decision: Any, tool: Any, tool_velocity: Any,
+                 left_tool: Any) -> None:
+        self.t_s, self.hand, self.tracked, self.decision = t_s, hand, tracked, decision
+        self.tool, self.tool_velocity, self.left_tool = tool, tool_velocity, left_tool
 
 
 class Trial:
@@ -170,18 +172,39 @@ class Trial:
         self.dt_s = 1.0 / episode.control_hz
         self.substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
         self.max_ticks = int(math.ceil(episode.time_limit_s / self.dt_s - 1e-9))
-        self.log = EpisodeLog(self.max_ticks, task.n_boxes)
+        self.log = EpisodeLog(task.n_boxes)
         self.view = task_view(world, task, self.dt_s)
         self.sim_steps = 0
         self.ticks = 0
         self._hand_target = np.asarray(world.human.hand_position(), dtype=float)
         self._previous_hand = self._hand_target.copy()
-        self._pending: tuple[Any, ...] | None = None
+        self._pending: _Sensed | None = None
+        self._active_s = 0.0  # last time of a tie, a stamp, tying or robot motion
+        self._progress = 0
+        self.stalled = False
 
     @property
     def over(self) -> bool:
-        """Both parties done, or the time limit reached."""
-        return self.task.done or self.ticks >= self.max_ticks
+        """Both parties done, the time limit reached, or the trial stalled."""
+        return self.task.done or self.ticks >= self.max_ticks or self.stalled
+
+    @property
+    def end_reason(self) -> str:
+        """Why the trial ended: "completed", "stalled" or "time_limit" ("running" before its end)."""
+        if self.task.done:
+            return "completed"
+        if self.stalled:
+            return "stalled"
+        return "time_limit" if self.ticks >= self.max_ticks else "running"
+
+    def _check_stall(self, row: TickRow) -> None:
+        """Note activity this tick; mark the trial stalled after ``stall_after_s`` without any."""
+        t_s, progress = row.t_s, row.n_tied + row.n_stamped
+        if (progress != self._progress or row.human_activity == "tie"
+                or row.tool_speed_mps >= self.metrics_config.robot_idle_speed_mps):
+            self._progress, self._active_s = progress, t_s
+        elif t_s - self._active_s >= self.episode.stall_after_s - 1e-9:
+            self.stalled = True
 
     def begin_tick(self) -> Observation:
         """Physics, tracker and participant for the next tick; the scheduler's observation."""
@@ -199,8 +222,9 @@ class Trial:
         # 2. what the robot sees
         tracked = self.tracker.observe(t, hand)
         # 3. the participant decides from the true world
-        tool_positions, tool_velocities, hand_points = world.robot.hand_states()   # rows: right, left
-        tool, tool_v, left_tool = tool_positions[0].copy(), tool_velocities[0].copy(), tool_positions[1].copy()
+        tool_positions, tool_velocities, hand_points = world.robot.hand_states()
+        tool, tool_v = tool_positions[_RIGHT].copy(), tool_velocities[_RIGHT].copy()
+        left_tool = tool_positions[_LEFT].copy()
         stamped, tied = task.stamped.copy(), task.tied.copy()
         decision = self.participant.decide(ParticipantView(
             t_s=t, dt_s=self.dt_s, hand_position=hand,
@@ -209,44 +233,36 @@ class Trial:
             robot_done=task.robot_done, robot_hand_points=hand_points))
         self._hand_target = np.asarray(decision.hand_target, dtype=float)
         obs = Observation(t, tracked, RobotState(tool, tool_v, left_tool), TaskState(stamped, tied))
-        self._pending = (t, hand, tracked, decision, tool, tool_v, left_tool)
+        self._pending = _Sensed(t, hand, tracked, decision, tool, tool_v, left_tool)
         return obs
 
     def end_tick(self, command: RobotCommand) -> Tick:
         """4. apply the robot command; 5. task progress, distances, the log row."""
         if self._pending is None:
             raise RuntimeError("end_tick() called without begin_tick()")
-        t, hand, tracked, decision, tool, tool_v, left_tool = self._pending
-        self._pending = None
-        task, log = self.task, self.log
+        sensed, self._pending = self._pending, None
+        task, hand, decision = self.task, sensed.hand, sensed.decision
         self.world.robot.right.command_tool_velocity(np.asarray(command.tool_velocity_mps, dtype=float))
-        task.update(t, tool, decision.tied_now)
+        task.update(sensed.t_s, sensed.tool, decision.tied_now)
         self.proximity.update()
         distance = self.proximity.hand_to_end_effectors()
         clearance = self.proximity.min_clearance()
-        row = log.n
-        floats = log.floats[row]
-        floats[0] = t
-        floats[1:4] = hand
-        floats[4:7] = tracked.position
-        floats[7:10] = tool
-        floats[10:13] = left_tool
-        step = hand - self._previous_hand
-        # math.sqrt(v.dot(v)) is what np.linalg.norm computes for a vector, without its overhead
-        floats[13:] = (distance.distance_m, clearance.distance_m,
-                       math.sqrt(step.dot(step)) / self.dt_s, math.sqrt(tool_v.dot(tool_v)))
-        if command.belief is not None:
-            log.belief[row] = command.belief
-        log.ints[row] = (_box_or_minus_one(decision.goal_box), _box_or_minus_one(decision.tying_box),
-                         _box_or_minus_one(command.goal_box), int(task.tied.sum()),
-                         int(task.stamped.sum()))
-        log.flags[row] = (task.human_done, task.robot_done)
-        log.tracker_state.append(tracked.state)
-        log.activity.append(decision.activity)
-        log.n += 1
+        step, tool_v = hand - self._previous_hand, sensed.tool_velocity
+        row = TickRow(
+            t_s=sensed.t_s, hand_position=hand, tracked_position=sensed.tracked.position,
+            tracker_state=sensed.tracked.state, tool_position=sensed.tool, left_tool_position=sensed.left_tool,
+            distance_m=distance.distance_m, clearance_m=clearance.distance_m,
+            # math.sqrt(v.dot(v)) is what np.linalg.norm computes for a vector, without its overhead
+            hand_speed_mps=math.sqrt(step.dot(step)) / self.dt_s, tool_speed_mps=math.sqrt(tool_v.dot(tool_v)),
+            human_activity=decision.activity, human_goal_box=decision.goal_box,
+            human_tying_box=decision.tying_box, robot_goal_box=command.goal_box, belief=command.belief,
+            n_tied=task.n_tied, n_stamped=task.n_stamped,
+            human_done=task.human_done, robot_done=task.robot_done,
+            distance_is_bound=distance.is_bound, clearance_is_bound=clearance.is_bound)
+        self.log.append(row)
+        self._check_stall(row)
         self._previous_hand = hand
-        tick = Tick(self.ticks, t, self.world, hand, tracked, decision, command,
-                    distance.distance_m, task)
+        tick = Tick(self.ticks, self.world, task, sensed.tracked, decision, command, row)
         self.ticks += 1
         return tick
 
@@ -254,7 +270,7 @@ class Trial:
         """The log and metrics of the ticks run so far."""
         frame = self.log.to_frame()
         metrics = episode_metrics(frame, self.metrics_config, self.dt_s, self.task.human_done_s,
-                                  self.task.robot_done_s)
+                                  self.task.robot_done_s, end_reason=self.end_reason)
         info = {"stamp_times_s": self.task.stamp_times_s.tolist(),
                 "tie_times_s": self.task.tie_times_s.tolist()}
         return TrialResult(metrics=metrics, log=frame, sim_steps=self.sim_steps, info=info)
@@ -262,7 +278,7 @@ class Trial:
 
 def run_episode(trial: Trial, scheduler: Scheduler, scheduler_rng: np.random.Generator,
                 on_tick: Callable[[Tick], None] | None = None) -> TrialResult:
-    """Run ``trial`` with ``scheduler`` to completion or its time limit; its log and metrics.
+    """Run ``trial`` with ``scheduler`` to completion, a stall or its time limit; its log and metrics.
 
     ``on_tick``, if given, is called at the end of every tick (after logging).
     """
@@ -306,7 +322,9 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
                             world.robot.right.home_tool_position, config.task)
         person = Participant(params, participant_rng, world.box_top_centres,
                              world.human.rest_hand_position)
-        proximity = Proximity.from_world(world)
+        # distances under the collision threshold must be exact: the margin is never below it
+        proximity = Proximity.from_world(
+            world, exact_within_m=max(EXACT_WITHIN_M, config.metrics.collision_threshold_m))
         trial = Trial(world, person, tracker, task, proximity, config.episode, config.metrics)
     except BaseException:
         world.close()

@@ -15,6 +15,8 @@ not read as a still hand.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,39 +26,56 @@ from teaming.schedulers.base import Observation, PredictorConfig
 
 
 class HandGoalPredictor:
-    """Belief over the boxes, ``(n_boxes,)``; a tied box has probability 0."""
+    """Belief over the boxes, ``(n_boxes,)``; a tied box has probability 0.
+
+    ``control_dt_s`` is the trial's control period (s), the episode's (a scheduler
+    reads it from the ``TaskView`` it is reset with): the cost's nominal step is the
+    distance ``nominal_hand_speed_mps`` covers in one tick, so the belief is only
+    right at the rate it is updated at. It has no default on purpose.
+    """
 
     def __init__(self, config: PredictorConfig, box_top_centres: NDArray[np.float64],
-                 control_dt_s: float = 0.02):
+                 control_dt_s: float):
+        if isinstance(control_dt_s, bool) or not (isinstance(control_dt_s, (int, float))
+                                                  and math.isfinite(control_dt_s) and control_dt_s > 0):
+            raise ValueError(f"HandGoalPredictor.control_dt_s = {control_dt_s!r}: expected a period > 0 s")
         self.config = config
+        self.control_dt_s = float(control_dt_s)
         tops = np.asarray(box_top_centres, dtype=float)
         self.targets = tops + np.asarray(config.target_offset_m, dtype=float)
-        cost = DistanceCost(linear_slope=config.linear_slope, delta_m=config.switch_distance_m,
+        self.cost = cost = DistanceCost(linear_slope=config.linear_slope, delta_m=config.switch_distance_m,
                             constant_slope=config.constant, step_m=config.nominal_hand_speed_mps * control_dt_s)
         n = tops.shape[0]
         cap = config.probability_cap if config.probability_cap < 1.0 and n > 1 else None
         self._predictor = GoalPredictor([t[None, :] for t in self.targets], cost=cost, cap=cap,
                                         prediction_scale=config.prediction_scale)
         self._removed = np.zeros(n, dtype=bool)
+        self._n_removed = 0
         self._last: NDArray[np.float64] | None = None
         self._states = ("tracked", "inferred") if config.use_inferred else ("tracked",)
         self.belief = self._predictor.belief.copy()
 
     def observe(self, obs: Observation) -> NDArray[np.float64]:
         """Remove newly tied boxes, learn from the tracked hand, return the belief."""
-        newly_tied = obs.task.tied & ~self._removed
-        for k in np.flatnonzero(newly_tied):
-            self._removed[k] = True
-            if not self._removed.all():
-                self._predictor.remove(int(k))
-        if self._removed.all():
+        tied = obs.task.tied
+        if self._n_removed < len(self._removed) and tied.sum() > self._n_removed:
+            for k in np.flatnonzero(tied & ~self._removed):
+                self._removed[k] = True
+                self._n_removed += 1
+                if not self._removed.all():
+                    self._predictor.remove(int(k))
+        if self._n_removed == len(self._removed):
             self.belief = np.zeros_like(self.belief)
             return self.belief
         hand = obs.tracked_hand
+        belief = None
         if hand.state in self._states:
             x = np.asarray(hand.position, dtype=float)
             if self._last is not None:
-                self._predictor.update(self._last, x - self._last)
+                belief = self._predictor.update(self._last, x - self._last)
             self._last = x
-        self.belief = np.where(self._removed, 0.0, self._predictor.belief)
+        if belief is None:
+            belief = self._predictor.belief
+        # a removed goal's probability is exactly 0 already (log -inf); where() only if any is
+        self.belief = np.where(self._removed, 0.0, belief) if self._n_removed else belief
         return self.belief

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Literal, Union
 
 if TYPE_CHECKING:
     from teaming.episode import EpisodeConfig
-    from teaming.population import PopulationConfig
+    from teaming.human.population import PopulationConfig
     from teaming.metrics import MetricsConfig
     from teaming.schedulers.base import PredictorConfig
     from teaming.schedulers.motion import MotionConfig
@@ -48,7 +48,7 @@ SECTIONS: dict[str, str] = {
     "motion": "teaming.schedulers.motion:MotionConfig",
     "tracker": "teaming.sim.tracker:TrackerConfig",
     "task": "teaming.task:TaskConfig",
-    "human": "teaming.population:PopulationConfig",
+    "human": "teaming.human.population:PopulationConfig",
     "predictor": "teaming.schedulers.base:PredictorConfig",
     "policy": "teaming.schedulers.policy:PolicyConfig",
     "policy_fast": "teaming.schedulers.policy_fast:FastPolicyConfig",
@@ -80,7 +80,7 @@ def section_class(section: str) -> type:
 
 def _default_section(section: str) -> Any:
     if section == "human":
-        from teaming.population import population_config
+        from teaming.human.population import population_config
 
         return population_config(section_class("study")().population)
     return section_class(section)()
@@ -389,7 +389,7 @@ def _conditions_registered(study: Any, table: Mapping[str, Any], sources: _Sourc
 
 def _population_base(study: Any, sources: _Sources) -> Any:
     """The named population ``[study] population`` that the [human] section starts from."""
-    from teaming.population import population_config
+    from teaming.human.population import population_config
 
     try:
         return population_config(study.population)

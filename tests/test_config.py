@@ -307,7 +307,7 @@ def test_human_mistakes_name_the_trait(tmp_path, text, message):
 
 
 def test_human_changes_apply_on_top_of_the_named_population(tmp_path):
-    from teaming.population import POPULATIONS
+    from teaming.human.population import POPULATIONS
 
     loaded = load_experiment(write(tmp_path, """
 [study]

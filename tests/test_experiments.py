@@ -11,7 +11,7 @@ from teaming.assets import experiments_dir
 from teaming.config import load_experiment
 from teaming.episode import run_trial, substeps_per_tick
 from teaming.metrics import METRIC_NAMES
-from teaming.population import POPULATIONS
+from teaming.human.population import POPULATIONS
 from teaming.teleop import run_teleop_trial
 
 EXPERIMENTS = sorted(experiments_dir().glob("*.toml"))

@@ -17,8 +17,8 @@ from teaming.human import (
     Population,
     population_config,
 )
-from teaming.reach import minimum_jerk_peak_speed_mps
-from teaming.solo import HERB_HOME_TOOLS, parked, piecewise_linear, run_solo
+from teaming.human.reach import minimum_jerk_peak_speed_mps
+from teaming.human.solo import HERB_HOME_TOOLS, parked, piecewise_linear, run_solo
 
 DT_S = 0.02
 BOXES = np.array([[0.90, y, 0.815] for y in (-0.45, -0.15, 0.15, 0.45)])  # docs/interfaces.md row
@@ -350,15 +350,15 @@ def test_a_tool_closing_in_on_the_hand_makes_it_pull_back():
 def test_the_person_senses_a_robot_at_or_heading_into_a_box():
     participant = person()
     above_box2 = BOXES[2] + [0, 0, 0.4]
-    assert participant.robot_at_boxes(np.array([BOXES[1], HOME])).tolist() == [False, True, False, False]
-    assert not participant.robot_at_boxes(np.array([BOXES[1] + [0, 0, 0.3]])).any()
-    assert not participant.robot_at_boxes(np.array([BOXES[1] + [-0.2, 0.0, 0.0]])).any()
+    assert participant.perception.robot_at_boxes(np.array([BOXES[1], HOME])).tolist() == [False, True, False, False]
+    assert not participant.perception.robot_at_boxes(np.array([BOXES[1] + [0, 0, 0.3]])).any()
+    assert not participant.perception.robot_at_boxes(np.array([BOXES[1] + [-0.2, 0.0, 0.0]])).any()
     down = np.array([[0, 0, -0.3]])
-    assert participant.robot_heading_into_boxes(above_box2[None], down).tolist() == [False, False, True, False]
-    assert not participant.robot_heading_into_boxes(above_box2[None], -down).any()  # leaving
-    assert not participant.robot_heading_into_boxes(above_box2[None], 0.1 * down).any()  # too slow
+    assert participant.perception.robot_heading_into_boxes(above_box2[None], down).tolist() == [False, False, True, False]
+    assert not participant.perception.robot_heading_into_boxes(above_box2[None], -down).any()  # leaving
+    assert not participant.perception.robot_heading_into_boxes(above_box2[None], 0.1 * down).any()  # too slow
     far = BOXES[2] + [0, 0, 0.6]
-    assert not participant.robot_heading_into_boxes(far[None], down).any()  # too far
+    assert not participant.perception.robot_heading_into_boxes(far[None], down).any()  # too far
 
 
 # --- changing one's mind ----------------------------------------------------------------------------
@@ -453,7 +453,7 @@ def test_a_robot_hand_moving_up_to_a_reach_is_passed_wider_by_a_person_who_looks
     # beside the middle of that reach (on the robot's side of it). Planned at the start, the
     # reach passes where the hand was not yet; a person looking again every 0.1 s bends the
     # rest of the reach away from it.
-    import teaming.human as human_module
+    import teaming.human.routing as routing
 
     # No pulling back, and a hand off the boxes leaves them free: only the routing acts.
     calm = dict(order_habit="left_to_right", retreat_distance_m=0.0, robot_near_box_m=0.05,
@@ -469,10 +469,10 @@ def test_a_robot_hand_moving_up_to_a_reach_is_passed_wider_by_a_person_who_looks
         assert _reach_start_s(log, 3) == pytest.approx(leave_s - 0.05)
         assert velocity_jumps(log).max() < 0.25
         crossing = (log.activity == "reach") & (log.goal_box == 3)
-        return float(tool_distance(log)[crossing].min()) - human_module.GAP_OFFSET_M
+        return float(tool_distance(log)[crossing].min()) - routing.GAP_OFFSET_M
 
     looking = closest_gap_m()
-    monkeypatch.setattr(human_module, "REACH_LOOK_PERIOD_S", math.inf)
+    monkeypatch.setattr(routing, "REACH_LOOK_PERIOD_S", math.inf)
     blind = closest_gap_m()
     assert blind < 0.08 and looking > blind + 0.01   # seed 0: 0.068 m blind, 0.082 m looking
 

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from teaming.human import POPULATIONS, ParticipantParams, Population, PopulationConfig, population_config
-from teaming.population import HABITS, PARAMETER_NAMES
-from teaming.spread import Spread, beta, choice, fixed, normal, uniform
+from teaming.human.population import HABITS, PARAMETER_NAMES
+from teaming.human.spread import Spread, beta, choice, fixed, normal, uniform
 
 DURATIONS = [f.name for f in dataclasses.fields(ParticipantParams) if f.name.endswith("_s")]
 PROBABILITIES = [f.name for f in dataclasses.fields(ParticipantParams) if f.name.endswith("_prob")]

@@ -1,4 +1,4 @@
-"""Minimum-jerk and quintic path math (teaming/reach.py) against closed forms and a linear-solve oracle."""
+"""Minimum-jerk and quintic path math (teaming/human/reach.py) against closed forms and a linear-solve oracle."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from teaming.reach import (
+from teaming.human.reach import (
     ReachPath,
     StillHand,
     TyingLoops,

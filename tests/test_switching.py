@@ -17,7 +17,7 @@ import pytest
 from teaming.config import ExperimentConfig
 from teaming.episode import EpisodeConfig, build_trial, make_condition_scheduler, run_episode
 from teaming.human import HumanDecision
-from teaming.reach import minimum_jerk_position
+from teaming.human.reach import minimum_jerk_position
 
 TIE_OFFSET = np.array([0.04, 0.0, 0.03])
 REACH_S = 0.9

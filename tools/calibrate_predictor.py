@@ -26,7 +26,7 @@ from teaming.seeds import trial_seed_sequence
 from teaming.sim.human_body import HumanBodyConfig
 from teaming.sim.tracker import Tracker, TrackerConfig
 from teaming.sim.world import SceneConfig
-from teaming.solo import run_solo
+from teaming.human.solo import run_solo
 
 DT_S = 0.02
 

@@ -25,9 +25,8 @@ from numpy.typing import NDArray
 
 from teaming.config import ExperimentConfig
 from teaming.episode import EpisodeConfig, Trial, build_trial
-from teaming.human import population_config
+from teaming.human import PopulationConfig, population_config
 from teaming.metrics import MetricsConfig
-from teaming.population import PopulationConfig
 from teaming.schedulers.base import Observation, RobotCommand
 from teaming.schedulers.motion import TrajectoryFollower, stamp_primitive
 from teaming.schedulers.prediction import HandGoalPredictor

@@ -1,6 +1,6 @@
 """The participant's body in the world: a seated torso and right arm that follow the hand.
 
-The participant model (``teaming/human.py``) decides where the hand goes; this file puts
+The participant model (``teaming.human``) decides where the hand goes; this file puts
 the body there, kinematically (base and joints reset, no physics): the seated trunk
 leans toward targets beyond a comfortable reach, and a closed-form two-link IK places
 the elbow. Lengths are 50th-percentile adult male (FACTS.md). The body's collision

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from teaming.human import Participant, ParticipantView
+from teaming.human.participant import Participant
+from teaming.human.protocol import ParticipantView
 
 RobotScript = Callable[[float], tuple[NDArray[np.float64], NDArray[np.float64]]]
 """``t_s -> (tool positions (n_arms, 3) m, tool velocities (n_arms, 3) m/s)``."""

@@ -19,8 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from teaming.seeds import participant_seed_sequence
-from teaming.spread import (
+from teaming.human.spread import (
     SPREAD_KEYS,
     Spread,
     as_spread,
@@ -32,6 +31,7 @@ from teaming.spread import (
     normal,
     uniform,
 )
+from teaming.seeds import participant_seed_sequence
 
 HABITS: tuple[str, ...] = ("left_to_right", "right_to_left", "nearest_first", "random")
 """Order habits: by the person's own left (-y) to right (+y), the reverse, the box
@@ -114,7 +114,7 @@ class ParticipantParams:
     reach_clearance_m: float = _p(0.12, "length0")
     """A reach bends (bows further) to keep at least this gap between the hand and the robot's
     hand near its path (surface to surface: centre distances to the robot hand's points
-    less ``teaming.human.GAP_OFFSET_M``); 0 turns this off [prior]."""
+    less ``teaming.human.perception.GAP_OFFSET_M``); 0 turns this off [prior]."""
     settle_duration_s: float = _p(0.2, "duration")
     """Time to bring a moving hand to a stop (entering a wait or a pause) [prior]."""
 

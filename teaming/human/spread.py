@@ -2,7 +2,7 @@
 uniform, beta or a weighted choice, drawn by quantile so one uniform number picks the value.
 
 A ``Spread`` is plain data (what a ``[human]`` table in an experiment TOML says);
-``teaming.population`` gives each participant trait one.
+``teaming.human.population`` gives each participant trait one.
 """
 
 from __future__ import annotations

@@ -1,0 +1,96 @@
+"""Routing a person's reach around the robot's hand: bend the path, and look again on the way.
+
+A ``ReachRouter`` holds the robot hand points the person saw this tick. ``route``
+enlarges a planned reach's bow until the path keeps ``reach_clearance_m`` from
+every point (surface to surface); ``look`` re-checks the rest of a reach every
+``REACH_LOOK_PERIOD_S`` and re-plans it if the robot's hand has come into its way.
+Geometry only: no random draws, no choices. docs/participant.md, "Reaching".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teaming.human.perception import GAP_OFFSET_M
+from teaming.human.reach import ReachPath, bump
+
+TOWARD_PERSON = np.array([1.0, 0.0, 0.0])
+"""The person sits at +x, facing -x (docs/interfaces.md): the way a hand pulls back."""
+TOWARD_PERSON.setflags(write=False)
+
+# How often a reaching person looks again at the robot's hand to bend the rest of the
+# reach around it (online visual guidance of a reach, ~100 ms loops) [prior].
+REACH_LOOK_PERIOD_S = 0.1
+# Routing around the robot bends a reach by at most this fraction of its length, or
+# MAX_BOW_M if that is longer [prior].
+MAX_BOW_FRACTION = 0.5
+MAX_BOW_M = 0.15
+# A reach is bent again only with this much of it left (the last part runs as planned),
+# and only for a clearance short by more than the tolerance [prior].
+REACH_REPLAN_MIN_S = 0.35
+REACH_REPLAN_TOLERANCE_M = 0.01
+
+
+def _offsets_and_distances(points: NDArray, others: NDArray) -> tuple[NDArray, NDArray]:
+    """``(offsets (n, m, 3), distances (n, m))`` from each of ``others`` (m, 3) to each of ``points`` (n, 3)."""
+    offsets = points[:, None, :] - others[None, :, :]
+    return offsets, np.sqrt((offsets * offsets).sum(axis=2))
+
+
+class ReachRouter:
+    """Bends one person's reaches to pass ``clearance_m`` (a gap, m; 0: off) from the robot's hand."""
+
+    def __init__(self, clearance_m: float) -> None:
+        self.clearance_m = clearance_m
+        self.points = np.empty((0, 3))
+        """(m, 3) m: the robot hand points seen this tick."""
+        self.next_look_s = 0.0
+        """When a reach next checks its remaining path against the robot (``look``)."""
+
+    def see(self, points: NDArray) -> None:
+        """The robot hand points ``points`` (m, 3) m the person sees this tick."""
+        self.points = points
+
+    def route(self, path: ReachPath, t_s: float) -> ReachPath:
+        """``path`` bent (its bow enlarged) to pass ``clearance_m`` from every robot hand point
+        seen now; the end points stay, so a hand at the target is not avoided here."""
+        if not len(self.points) or self.clearance_m <= 0:
+            return path
+        clearance = self.clearance_m
+        taus = np.linspace(0.05, 0.95, 19)
+        for _ in range(4):
+            points = np.array([path.position(t_s + tau * path.duration_s) for tau in taus])
+            offsets, distances = _offsets_and_distances(points, self.points)
+            i, j = np.unravel_index(np.argmin(distances), distances.shape)
+            shortfall = clearance + GAP_OFFSET_M - distances[i, j]
+            if shortfall <= 1e-4:
+                return path
+            away = offsets[i, j] / distances[i, j] if distances[i, j] > 1e-6 else TOWARD_PERSON
+            extra = away * (shortfall / max(bump(float(taus[i]))[0], 0.25))
+            bow = extra if path.bow is None else path.bow + extra
+            start, velocity, acceleration = path.state(t_s)
+            # A person bends a reach, not loops it: the bow stays within half the reach (or
+            # MAX_BOW_M, whichever is longer: a short move still clears a hand beside it).
+            limit = max(MAX_BOW_FRACTION * float(np.linalg.norm(path.end - start)), MAX_BOW_M)
+            size = float(np.linalg.norm(bow))
+            if size > limit:
+                bow = bow * (limit / size)
+            path = ReachPath(t_s, start, velocity, acceleration, path.end, path.duration_s, bow)
+        return path
+
+    def look(self, path: ReachPath, t_s: float) -> ReachPath:
+        """During a reach, every ``REACH_LOOK_PERIOD_S`` while at least ``REACH_REPLAN_MIN_S`` of
+        it is left: if the robot's hand has come within ``clearance_m`` of the rest of the
+        path, that rest re-planned (same end, same arrival time) from the hand's current
+        state and routed around the hand; else ``path`` itself."""
+        self.next_look_s = t_s + REACH_LOOK_PERIOD_S
+        remaining_s = path.end_s - t_s
+        if remaining_s < REACH_REPLAN_MIN_S or not len(self.points) or self.clearance_m <= 0:
+            return path
+        ahead = np.array([path.position(t_s + tau * remaining_s) for tau in np.linspace(0.1, 1.0, 10)])
+        needed_m = self.clearance_m + GAP_OFFSET_M - REACH_REPLAN_TOLERANCE_M
+        if _offsets_and_distances(ahead, self.points)[1].min() >= needed_m:
+            return path
+        start, velocity, acceleration = path.state(t_s)
+        return self.route(ReachPath(t_s, start, velocity, acceleration, path.end, remaining_s), t_s)

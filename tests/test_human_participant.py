@@ -350,15 +350,15 @@ def test_a_tool_closing_in_on_the_hand_makes_it_pull_back():
 def test_the_person_senses_a_robot_at_or_heading_into_a_box():
     participant = person()
     above_box2 = BOXES[2] + [0, 0, 0.4]
-    assert participant.perception.robot_at_boxes(np.array([BOXES[1], HOME])).tolist() == [False, True, False, False]
-    assert not participant.perception.robot_at_boxes(np.array([BOXES[1] + [0, 0, 0.3]])).any()
-    assert not participant.perception.robot_at_boxes(np.array([BOXES[1] + [-0.2, 0.0, 0.0]])).any()
+    assert participant.perception.robot_at_boxes(np.array([BOXES[1], HOME])) == (False, True, False, False)
+    assert not any(participant.perception.robot_at_boxes(np.array([BOXES[1] + [0, 0, 0.3]])))
+    assert not any(participant.perception.robot_at_boxes(np.array([BOXES[1] + [-0.2, 0.0, 0.0]])))
     down = np.array([[0, 0, -0.3]])
-    assert participant.perception.robot_heading_into_boxes(above_box2[None], down).tolist() == [False, False, True, False]
-    assert not participant.perception.robot_heading_into_boxes(above_box2[None], -down).any()  # leaving
-    assert not participant.perception.robot_heading_into_boxes(above_box2[None], 0.1 * down).any()  # too slow
+    assert participant.perception.robot_heading_into_boxes(above_box2[None], down) == (False, False, True, False)
+    assert not any(participant.perception.robot_heading_into_boxes(above_box2[None], -down))  # leaving
+    assert not any(participant.perception.robot_heading_into_boxes(above_box2[None], 0.1 * down))  # too slow
     far = BOXES[2] + [0, 0, 0.6]
-    assert not participant.perception.robot_heading_into_boxes(far[None], down).any()  # too far
+    assert not any(participant.perception.robot_heading_into_boxes(far[None], down))  # too far
 
 
 # --- changing one's mind ----------------------------------------------------------------------------

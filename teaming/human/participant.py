@@ -25,6 +25,15 @@ from teaming.human.reach import ReachPath, StillHand, TyingLoops
 from teaming.human.routing import TOWARD_PERSON, ReachRouter
 
 
+Mask = tuple[bool, ...]
+"""(n_boxes,) bools, one per box (at a box, taken, untied, free)."""
+
+
+def _without(mask: Mask, box: int) -> Mask:
+    """``mask`` with ``box`` cleared."""
+    return tuple(m and k != box for k, m in enumerate(mask))
+
+
 def _lognormal_factor(rng: np.random.Generator, cv: float, size: int | None = None) -> NDArray | float:
     """Multiplicative noise of mean 1 and coefficient of variation ``cv``."""
     if cv == 0.0:
@@ -80,25 +89,30 @@ class Participant:
         t = view.t_s
         if not self._started:
             self._start(view)
-        tools = np.asarray(view.robot_tool_positions, dtype=float).reshape(-1, 3)
-        velocities = np.asarray(view.robot_tool_velocities, dtype=float).reshape(-1, 3)
+        # Box masks are tuples of bools and points lists of floats: this runs every tick
+        # on a few 3-vectors, where numpy's per-call overhead would be most of the cost.
+        tools_array = np.asarray(view.robot_tool_positions, dtype=float).reshape(-1, 3)
+        tools = tools_array.tolist()
+        velocities = np.asarray(view.robot_tool_velocities, dtype=float).reshape(-1, 3).tolist()
         if view.robot_hand_points is None:
-            hand_points, point_velocities = tools, velocities
+            points_array, point_velocities = tools_array, velocities
         else:
             points = np.asarray(view.robot_hand_points, dtype=float)
-            hand_points = points.reshape(-1, 3)
-            point_velocities = np.repeat(velocities, points.shape[1], axis=0)
-        self._router.see(hand_points)
+            points_array = points.reshape(-1, 3)
+            point_velocities = [v for v in velocities for _ in range(points.shape[1])]
+        self._router.see(points_array)
         at_box = self.perception.robot_at_boxes(tools)
-        taken = at_box | self.perception.robot_heading_into_boxes(tools, velocities)
-        untied = ~(self.tied | np.asarray(view.tied, dtype=bool))
-        free = untied & ~taken
+        heading = self.perception.robot_heading_into_boxes(tools, velocities)
+        taken = tuple(a or h for a, h in zip(at_box, heading))
+        untied = tuple(not (mine or seen) for mine, seen in
+                       zip(self.tied.tolist(), np.asarray(view.tied, dtype=bool).tolist()))
+        free = tuple(u and not k for u, k in zip(untied, taken))
         tied_now: int | None = None
         tying: int | None = None
 
         if self.mode != "done":
-            threatened, clear = self.perception.threat(np.asarray(view.hand_position, dtype=float),
-                                                       hand_points, point_velocities)
+            threatened, clear = self.perception.threat(np.asarray(view.hand_position, dtype=float).tolist(),
+                                                       points_array.tolist(), point_velocities)
             if threatened:
                 if self.mode != "retreat" or t >= self._motion.end_s:
                     self._start_retreat(t)
@@ -114,8 +128,8 @@ class Participant:
                 self._react_to_taken_box(t, g, free)
             elif self._mind_change_s is not None and t >= self._mind_change_s:
                 self._mind_change_s = None
-                others = np.flatnonzero(free & (np.arange(self.n_boxes) != g))
-                if len(others):
+                others = [k for k, f in enumerate(free) if f and k != g]
+                if others:
                     # a changed mind is not changed again during the same reach
                     self._start_reach(t, int(self.rng.choice(others)), new_goal=False)
             elif t >= self._motion.end_s:
@@ -141,9 +155,9 @@ class Participant:
         goal = self.goal if activity in ("reach", "tie", "wait", "retreat") else None
         if tying is not None:
             goal = tying
-        target = self._motion.position(t + view.dt_s)
-        return HumanDecision(hand_target=np.array(target), activity=activity, goal_box=goal,
-                             tying_box=tying, tied_now=tied_now)
+        # every motion's position() is a new array, the decision's own
+        return HumanDecision(hand_target=self._motion.position(t + view.dt_s), activity=activity,
+                             goal_box=goal, tying_box=tying, tied_now=tied_now)
 
     # --- transitions --------------------------------------------------------------------------------
 
@@ -155,17 +169,17 @@ class Participant:
         self._motion = StillHand(np.array(view.hand_position, dtype=float))
         self._until_s = view.t_s + self.params.start_delay_s
 
-    def _choose_next(self, t: float, untied: NDArray, free: NDArray) -> None:
-        if not untied.any():
+    def _choose_next(self, t: float, untied: Mask, free: Mask) -> None:
+        if not any(untied):
             self.mode, self.goal = "done", None
             self._move_to(t, self.rest_hand_position)
             return
-        if free.any():
+        if any(free):
             self._start_reach(t, self._pick(t, free), new_goal=True)
         else:
             self._start_wait(t, self._pick(t, untied), "forced")
 
-    def _pick(self, t: float, candidates: NDArray) -> int:
+    def _pick(self, t: float, candidates: Mask) -> int:
         """A box from ``candidates`` ((n_boxes,) bool, not empty): the habitual one, or with
         ``order_noise_prob`` a random other one."""
         p = self.params
@@ -262,15 +276,15 @@ class Participant:
             if np.linalg.norm(standoff - here) > 0.02 or np.linalg.norm(velocity) > 1e-6:
                 self._move_to(t, standoff)
 
-    def _react_to_taken_box(self, t: float, box: int, free: NDArray, in_place: bool = False) -> None:
+    def _react_to_taken_box(self, t: float, box: int, free: Mask, in_place: bool = False) -> None:
         """The robot is at or heading into ``box``, the person's goal: switch (switch_prob) or wait."""
-        others = free & (np.arange(self.n_boxes) != box)
-        if others.any() and self.rng.random() < self.params.switch_prob:
+        others = _without(free, box)
+        if any(others) and self.rng.random() < self.params.switch_prob:
             self._start_reach(t, self._pick(t, others), new_goal=True)
             return
-        self._start_wait(t, box, "robot", alternatives_drawn=bool(others.any()), in_place=in_place)
+        self._start_wait(t, box, "robot", alternatives_drawn=any(others), in_place=in_place)
 
-    def _keep_waiting(self, t: float, taken: NDArray, free: NDArray) -> None:
+    def _keep_waiting(self, t: float, taken: Mask, free: Mask) -> None:
         p, g = self.params, self.goal
         if taken[g]:
             self._free_since_s = None
@@ -282,8 +296,8 @@ class Participant:
             elif self._wait_kind != "paused":
                 self._start_reach(t, g, new_goal=False)
             return
-        others = free & (np.arange(self.n_boxes) != g)
-        if not others.any():
+        others = _without(free, g)
+        if not any(others):
             return
         if not self._alternatives_drawn and self._wait_kind != "paused":
             # another box has just come free while waiting: one chance to switch now
@@ -319,7 +333,7 @@ class Participant:
         end[2] = max(end[2], self.rest_hand_position[2])
         self._move_to(t, end, duration_s=p.retreat_duration_s)
 
-    def _resume(self, t: float, taken: NDArray, untied: NDArray, free: NDArray) -> None:
+    def _resume(self, t: float, taken: Mask, untied: Mask, free: Mask) -> None:
         """After a retreat: go back to the goal box (or choose one, if there was none)."""
         g = self.goal
         if g is None or not untied[g]:

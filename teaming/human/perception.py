@@ -9,6 +9,7 @@ docs/participant.md.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,50 +26,64 @@ ROBOT_HAND_RADIUS_M = 0.04
 GAP_OFFSET_M = HAND_HALF_LENGTH_M + ROBOT_HAND_RADIUS_M
 
 
+Points = Sequence[Sequence[float]]
+"""Rows of (x, y, z): a list of lists (``ndarray.tolist()``) or an (n, 3) array."""
+
+
 class RobotPerception:
-    """One person's reading of the robot, for the boxes ``box_top_centres`` (n_boxes, 3) m."""
+    """One person's reading of the robot, for the boxes ``box_top_centres`` (n_boxes, 3) m.
+
+    Asked every control tick with a handful of points, so it works on plain floats
+    (numpy's per-call overhead on 3-vectors is most of the cost otherwise); the sums
+    run in numpy's order, so the distances are the array formulas' to the bit.
+    """
 
     def __init__(self, params: ParticipantParams, box_top_centres: NDArray[np.float64]) -> None:
         self.params = params
         self.box_top_centres = box_top_centres
         self.n_boxes = len(box_top_centres)
+        self._boxes = np.asarray(box_top_centres, dtype=float).tolist()
         self._cos_heading = math.cos(math.radians(params.robot_heading_angle_deg))
 
-    def robot_at_boxes(self, tools: NDArray) -> NDArray[np.bool_]:
+    def robot_at_boxes(self, tools: Points) -> tuple[bool, ...]:
         """(n_boxes,) bool: some robot tool (rows of ``tools``, (n_arms, 3) m) is at the box:
         within ``robot_near_box_m`` horizontally and below ``robot_over_box_height_m`` above its top."""
-        rel = tools[:, None, :] - self.box_top_centres[None, :, :]
-        horizontal = np.hypot(rel[..., 0], rel[..., 1])
-        near = (horizontal < self.params.robot_near_box_m) & (rel[..., 2] < self.params.robot_over_box_height_m)
-        return near.any(axis=0)
+        near_m, over_m = self.params.robot_near_box_m, self.params.robot_over_box_height_m
+        return tuple(any(math.hypot(x - bx, y - by) < near_m and z - bz < over_m for x, y, z in tools)
+                     for bx, by, bz in self._boxes)
 
-    def robot_heading_into_boxes(self, tools: NDArray, velocities: NDArray) -> NDArray[np.bool_]:
+    def robot_heading_into_boxes(self, tools: Points, velocities: Points) -> tuple[bool, ...]:
         """(n_boxes,) bool: some robot tool within ``robot_heading_radius_m`` of the box's top centre
         moves toward it (faster than ``robot_heading_speed_mps``, within ``robot_heading_angle_deg``)."""
         p = self.params
-        speed = np.sqrt((velocities * velocities).sum(axis=1))[:, None]  # (n_arms, 1)
-        if not (speed > p.robot_heading_speed_mps).any():
-            return np.zeros(self.n_boxes, dtype=bool)
-        to_box = self.box_top_centres[None, :, :] - tools[:, None, :]
-        distance = np.sqrt((to_box * to_box).sum(axis=2))
-        along = (to_box * velocities[:, None, :]).sum(axis=2)
-        heading = (distance < p.robot_heading_radius_m) & (speed > p.robot_heading_speed_mps) \
-            & (along > self._cos_heading * speed * distance)
-        return heading.any(axis=0)
+        heading = [False] * self.n_boxes
+        for (x, y, z), (vx, vy, vz) in zip(tools, velocities):
+            speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+            if not speed > p.robot_heading_speed_mps:
+                continue
+            for k, (bx, by, bz) in enumerate(self._boxes):
+                dx, dy, dz = bx - x, by - y, bz - z
+                distance = math.sqrt(dx * dx + dy * dy + dz * dz)
+                along = dx * vx + dy * vy + dz * vz
+                if distance < p.robot_heading_radius_m and along > self._cos_heading * speed * distance:
+                    heading[k] = True
+        return tuple(heading)
 
-    def threat(self, hand: NDArray, points: NDArray, velocities: NDArray) -> tuple[bool, bool]:
+    def threat(self, hand: Sequence[float], points: Points, velocities: Points) -> tuple[bool, bool]:
         """(threatened, clear) for the hand at ``hand`` (3,) m: a robot hand point (rows of
         ``points``, moving at ``velocities``) within ``retreat_distance_m`` closes in on the
         hand; every point is past the clear distance or no longer closing in beyond
         ``retreat_distance_m``."""
         p = self.params
-        offset = hand - points
-        distance = np.sqrt((offset * offset).sum(axis=1))
-        if distance.min() >= p.retreat_distance_m + p.retreat_clear_margin_m:
+        hx, hy, hz = hand
+        offsets = [(hx - x, hy - y, hz - z) for x, y, z in points]
+        distances = [math.sqrt(ox * ox + oy * oy + oz * oz) for ox, oy, oz in offsets]
+        clear_m = p.retreat_distance_m + p.retreat_clear_margin_m
+        if min(distances) >= clear_m:
             return False, True
-        closing = (velocities * offset).sum(axis=1) / np.maximum(distance, 1e-9)
-        approaching = closing > p.retreat_closing_speed_mps
-        threatened = bool(((distance < p.retreat_distance_m) & approaching).any())
-        clear = bool(((distance >= p.retreat_distance_m + p.retreat_clear_margin_m)
-                      | ((distance >= p.retreat_distance_m) & ~approaching)).all())
+        threatened, clear = False, True
+        for (ox, oy, oz), (vx, vy, vz), distance in zip(offsets, velocities, distances):
+            approaching = (vx * ox + vy * oy + vz * oz) / max(distance, 1e-9) > p.retreat_closing_speed_mps
+            threatened = threatened or (distance < p.retreat_distance_m and approaching)
+            clear = clear and (distance >= clear_m or (distance >= p.retreat_distance_m and not approaching))
         return threatened, clear

@@ -9,6 +9,9 @@ is the minimum-jerk solution with general boundary conditions: a quintic in time
 The functions are pure numpy and work on any number of spatial dimensions; the
 classes at the end are the participant's hand motions in 3-D, each answering
 ``position(t_s)`` and ``state(t_s)`` (position, velocity, acceleration).
+``position`` runs every control tick, so it works on plain floats (numpy costs
+about a microsecond per operation on a 3-vector); its operations are the same,
+in the same order, as the array formulas', so both give the same bits.
 """
 
 from __future__ import annotations
@@ -122,23 +125,29 @@ class ReachPath:
     """A quintic from a hand state (position, velocity, acceleration at ``t0_s``) to rest at ``end``
     after ``duration_s``, plus ``bump(tau) * bow`` (``bow`` (3,) m or None); still at ``end`` after."""
 
-    def __init__(self, t0_s: float, start: NDArray, velocity: NDArray, acceleration: NDArray,
-                 end: NDArray, duration_s: float, bow: NDArray | None = None) -> None:
+    def __init__(self, t0_s: float, start: ArrayLike, velocity: ArrayLike, acceleration: ArrayLike,
+                 end: ArrayLike, duration_s: float, bow: ArrayLike | None = None) -> None:
         self.t0_s, self.duration_s, self.end_s = t0_s, duration_s, t0_s + duration_s
-        self.end = end
-        self.coefficients = quintic_coefficients(start, velocity, acceleration, end, _ZERO3, _ZERO3,
+        self.end = np.array(end, dtype=float)
+        self.coefficients = quintic_coefficients(start, velocity, acceleration, self.end, _ZERO3, _ZERO3,
                                                  duration_s)
-        self.bow = bow
+        self.bow = None if bow is None else np.array(bow, dtype=float)
+        self._axes = self.coefficients.T.tolist()  # per axis, the six coefficients as floats
+        self._bow = None if bow is None else self.bow.tolist()
 
     def position(self, t_s: float) -> NDArray:
         """Hand position (3,) m at time ``t_s``."""
         if t_s >= self.end_s:
-            return self.end
+            return self.end.copy()
         tau_s = max(t_s - self.t0_s, 0.0)
-        p = quintic_position(self.coefficients, tau_s)
-        if self.bow is not None:
-            p = p + bump(tau_s / self.duration_s)[0] * self.bow
-        return p
+        t = float(tau_s)
+        x, y, z = (c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
+                   for c0, c1, c2, c3, c4, c5 in self._axes)
+        if self._bow is not None:
+            b = bump(tau_s / self.duration_s)[0]
+            bx, by, bz = self._bow
+            x, y, z = x + b * bx, y + b * by, z + b * bz
+        return np.array((x, y, z))
 
     def state(self, t_s: float) -> tuple[NDArray, NDArray, NDArray]:
         """Position (m), velocity (m/s), acceleration (m/s^2), each (3,), at time ``t_s``."""
@@ -161,16 +170,22 @@ class TyingLoops:
 
     end_s = math.inf
 
-    def __init__(self, t0_s: float, centre: NDArray, amplitude_m: float, frequency_hz: float,
+    def __init__(self, t0_s: float, centre: ArrayLike, amplitude_m: float, frequency_hz: float,
                  ramp_s: float) -> None:
-        self.t0_s, self.centre = t0_s, centre
+        self.t0_s, self.centre = t0_s, np.array(centre, dtype=float)
         self.amplitude_m, self.omega = amplitude_m, 2.0 * math.pi * frequency_hz
         self.ramp_s = ramp_s
+        self._centre = self.centre.tolist()
 
-    def _terms(self, t_s: float) -> tuple[float, float, float, NDArray, NDArray, NDArray]:
+    def _ramp(self, t_s: float) -> tuple[float, float]:
+        """(time since the start s, the minimum-jerk ramp g of the loop size in [0, 1])."""
         tau_s = max(t_s - self.t0_s, 0.0)
         r = min(tau_s / self.ramp_s, 1.0)
-        g = r**3 * (10.0 - 15.0 * r + 6.0 * r * r)  # minimum-jerk ramp of the loop size
+        return tau_s, r**3 * (10.0 - 15.0 * r + 6.0 * r * r)
+
+    def _terms(self, t_s: float) -> tuple[float, float, float, NDArray, NDArray, NDArray]:
+        tau_s, g = self._ramp(t_s)
+        r = min(tau_s / self.ramp_s, 1.0)
         dg = (30.0 * r * r * (1.0 - r) ** 2) / self.ramp_s if r < 1.0 else 0.0
         ddg = (60.0 * r * (1.0 - r) * (1.0 - 2.0 * r)) / self.ramp_s**2 if r < 1.0 else 0.0
         w, phi = self.omega, self.omega * tau_s
@@ -182,8 +197,11 @@ class TyingLoops:
 
     def position(self, t_s: float) -> NDArray:
         """Hand position (3,) m at time ``t_s``."""
-        g, _, _, loop, _, _ = self._terms(t_s)
-        return self.centre + (self.amplitude_m * g) * loop
+        tau_s, g = self._ramp(t_s)
+        phi = self.omega * tau_s
+        size = self.amplitude_m * g
+        x, y, z = self._centre
+        return np.array((x + size * 0.0, y + size * math.sin(phi), z + size * (1.0 - math.cos(phi))))
 
     def state(self, t_s: float) -> tuple[NDArray, NDArray, NDArray]:
         """Position (m), velocity (m/s), acceleration (m/s^2), each (3,), at time ``t_s``."""
@@ -199,12 +217,12 @@ class StillHand:
 
     end_s = -math.inf
 
-    def __init__(self, point: NDArray) -> None:
-        self.end = point
+    def __init__(self, point: ArrayLike) -> None:
+        self.end = np.array(point, dtype=float)
 
     def position(self, t_s: float) -> NDArray:
         """Hand position (3,) m (the same at every time)."""
-        return self.end
+        return self.end.copy()
 
     def state(self, t_s: float) -> tuple[NDArray, NDArray, NDArray]:
         """Position (3,) m and zero velocity and acceleration."""

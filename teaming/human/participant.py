@@ -103,10 +103,10 @@ class Participant:
         self._router.see(points_array)
         at_box = self.perception.robot_at_boxes(tools)
         heading = self.perception.robot_heading_into_boxes(tools, velocities)
-        taken = tuple(a or h for a, h in zip(at_box, heading))
-        untied = tuple(not (mine or seen) for mine, seen in
-                       zip(self.tied.tolist(), np.asarray(view.tied, dtype=bool).tolist()))
-        free = tuple(u and not k for u, k in zip(untied, taken))
+        taken = tuple([a or h for a, h in zip(at_box, heading)])
+        untied = tuple([not (mine or seen) for mine, seen in
+                        zip(self.tied.tolist(), np.asarray(view.tied, dtype=bool).tolist())])
+        free = tuple([u and not k for u, k in zip(untied, taken)])
         tied_now: int | None = None
         tying: int | None = None
 

@@ -49,8 +49,15 @@ class RobotPerception:
         """(n_boxes,) bool: some robot tool (rows of ``tools``, (n_arms, 3) m) is at the box:
         within ``robot_near_box_m`` horizontally and below ``robot_over_box_height_m`` above its top."""
         near_m, over_m = self.params.robot_near_box_m, self.params.robot_over_box_height_m
-        return tuple(any(math.hypot(x - bx, y - by) < near_m and z - bz < over_m for x, y, z in tools)
-                     for bx, by, bz in self._boxes)
+        at = []
+        for bx, by, bz in self._boxes:
+            hit = False
+            for x, y, z in tools:
+                if math.hypot(x - bx, y - by) < near_m and z - bz < over_m:
+                    hit = True
+                    break
+            at.append(hit)
+        return tuple(at)
 
     def robot_heading_into_boxes(self, tools: Points, velocities: Points) -> tuple[bool, ...]:
         """(n_boxes,) bool: some robot tool within ``robot_heading_radius_m`` of the box's top centre

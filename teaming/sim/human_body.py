@@ -5,11 +5,14 @@ the body there, kinematically (base and joints reset, no physics): the seated tr
 leans toward targets beyond a comfortable reach, and a closed-form two-link IK places
 the elbow. Lengths are 50th-percentile adult male (FACTS.md). The body's collision
 shapes exist only for proximity (FCL): in PyBullet it collides with nothing.
+The body is placed every control tick, so its geometry works on plain floats
+(numpy costs about a microsecond per operation on a 3-vector).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,7 +51,7 @@ ARM_JOINTS = ("human_shoulder_pitch", "human_shoulder_yaw", "human_shoulder_roll
 SHOULDER_LINKS = ("human_shoulder_pitch_link", "human_shoulder_yaw_link")  # between the shoulder joints
 
 _UPRIGHT_YAW_RAD = math.pi          # the person faces -x (their right is +y)
-_ELBOW_DIRECTION = np.array([0.0, 0.4, -1.0]) / math.hypot(0.4, 1.0)   # down and out to their right
+_ELBOW_DIRECTION = (0.0, 0.4 / math.hypot(0.4, 1.0), -1.0 / math.hypot(0.4, 1.0))   # down and out to their right
 
 
 @dataclass(frozen=True)
@@ -95,36 +98,42 @@ def lean_for(config: HumanBodyConfig, hand_target: ArrayLike) -> tuple[float, ND
     (3,): 0 while the target is within the comfortable reach of the upright shoulder,
     else the smallest lean (closed form) bringing the shoulder back to that distance,
     capped at ``config.max_lean_rad``."""
-    target = np.asarray(hand_target, dtype=float)
-    upright = np.asarray(config.shoulder_position_m, dtype=float)
-    offset = target - upright
-    horizontal = math.hypot(offset[0], offset[1])
-    # math.sqrt(v.dot(v)) is np.linalg.norm(v) for a vector, without its overhead (this runs every tick)
-    if math.sqrt(offset.dot(offset)) <= config.comfortable_reach_m or horizontal < 1e-9:
-        return 0.0, np.array([1.0, 0.0, 0.0])
-    direction = np.array([offset[0] / horizontal, offset[1] / horizontal, 0.0])
+    angle, dx, dy = _lean(config, *np.asarray(hand_target, dtype=float).tolist())
+    return angle, np.array([dx, dy, 0.0])
+
+
+def _lean(config: HumanBodyConfig, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """``lean_for`` on floats: (angle rad, direction x, direction y)."""
+    ux, uy, uz = config.shoulder_position_m
+    ox, oy, oz = x - ux, y - uy, z - uz
+    horizontal = math.hypot(ox, oy)
+    if math.sqrt(ox * ox + oy * oy + oz * oz) <= config.comfortable_reach_m or horizontal < 1e-9:
+        return 0.0, 1.0, 0.0
     # Shoulder on a circle of radius L about the seat pivot: L (sin t e + cos t z).
     # |target - shoulder| = r  <=>  a sin t + b cos t = c.
     trunk = SITTING_SHOULDER_HEIGHT_M
-    a, b = horizontal, offset[2] + trunk
+    a, b = horizontal, oz + trunk
     radius = math.hypot(a, b)
     c = (radius * radius + trunk * trunk - config.comfortable_reach_m ** 2) / (2 * trunk)
     toward = math.atan2(a, b)
     angle = toward if c >= radius else toward - math.acos(c / radius)
-    return float(min(max(angle, 0.0), config.max_lean_rad)), direction
+    return min(max(angle, 0.0), config.max_lean_rad), ox / horizontal, oy / horizontal
 
 
 def reach_shortfall_m(config: HumanBodyConfig, hand_target: ArrayLike) -> float:
     """How far (m) ``hand_target`` (3,) lies beyond the hand's reach at the most helpful
     lean; <= 0 means the body can put the hand there."""
-    angle, direction = lean_for(config, hand_target)
-    shoulder = _shoulder_at(config, angle, direction)
-    return float(np.linalg.norm(np.asarray(hand_target, dtype=float) - shoulder) - ARM_REACH_M)
+    x, y, z = np.asarray(hand_target, dtype=float).tolist()
+    sx, sy, sz = _shoulder_at(config, *_lean(config, x, y, z))
+    return math.hypot(x - sx, y - sy, z - sz) - ARM_REACH_M
 
 
-def _shoulder_at(config: HumanBodyConfig, angle: float, direction: NDArray[np.float64]) -> NDArray[np.float64]:
-    pivot = np.asarray(config.shoulder_position_m, dtype=float) - (0.0, 0.0, SITTING_SHOULDER_HEIGHT_M)
-    return pivot + SITTING_SHOULDER_HEIGHT_M * (math.sin(angle) * direction + np.array([0.0, 0.0, math.cos(angle)]))
+def _shoulder_at(config: HumanBodyConfig, angle: float, dx: float, dy: float) -> tuple[float, float, float]:
+    """The shoulder (m) with the trunk leaning by ``angle`` rad toward the horizontal unit (dx, dy)."""
+    ux, uy, uz = config.shoulder_position_m
+    s, c = math.sin(angle), math.cos(angle)
+    trunk = SITTING_SHOULDER_HEIGHT_M
+    return ux + trunk * (s * dx), uy + trunk * (s * dy), (uz - trunk) + trunk * c
 
 
 class HumanBody:
@@ -158,12 +167,9 @@ class HumanBody:
                                            targetVelocities=[0.0] * 4, forces=[1000.0] * 4,
                                            physicsClientId=client)
         self._upright = pybullet.getQuaternionFromEuler([0.0, 0.0, _UPRIGHT_YAW_RAD], physicsClientId=client)
-        # The upright trunk (lean 0, the direction lean_for then gives), computed once: most ticks use it.
-        self._upright_shoulder = _shoulder_at(config, 0.0, np.array([1.0, 0.0, 0.0]))
-        self._upright_shoulder.setflags(write=False)
-        self._upright_torso = np.array(pybullet.getMatrixFromQuaternion(
-            self._upright, physicsClientId=client)).reshape(3, 3)
-        self._upright_torso.setflags(write=False)
+        # The upright trunk (lean 0, the direction lean_for then gives), computed once.
+        self._upright_shoulder = _shoulder_at(config, 0.0, 1.0, 0.0)
+        self._upright_torso = pybullet.getMatrixFromQuaternion(self._upright, physicsClientId=client)
         self.rest_hand_position = np.asarray(config.rest_hand_position_m, dtype=float)
         self.set_hand_position(self.rest_hand_position)
 
@@ -171,24 +177,23 @@ class HumanBody:
         """Place the body with the hand at ``p`` (3,) m, world frame; returns where the hand
         is (3,): ``p`` itself unless it lies beyond the arm's reach at the largest lean,
         then the point the stretched arm reaches toward it."""
-        target = np.asarray(p, dtype=float)
-        angle, direction = lean_for(self.config, target)
+        target = np.asarray(p, dtype=float).tolist()
+        angle, dx, dy = _lean(self.config, *target)
         if angle > 0.0:
-            shoulder = _shoulder_at(self.config, angle, direction)
-            axis = [-direction[1], direction[0], 0.0]     # z x direction: tilt toward the target
+            shoulder = _shoulder_at(self.config, angle, dx, dy)
+            axis = [-dy, dx, 0.0]     # z x direction: tilt toward the target
             lean = pybullet.getQuaternionFromAxisAngle(axis, angle, physicsClientId=self.client)
             orientation = pybullet.multiplyTransforms([0, 0, 0], lean, [0, 0, 0], self._upright,
                                                       physicsClientId=self.client)[1]
-            torso = np.array(pybullet.getMatrixFromQuaternion(orientation,
-                                                              physicsClientId=self.client)).reshape(3, 3)
+            torso = pybullet.getMatrixFromQuaternion(orientation, physicsClientId=self.client)
         else:  # upright: at lean 0 the shoulder and trunk do not depend on the direction
             shoulder, orientation, torso = self._upright_shoulder, self._upright, self._upright_torso
-        pybullet.resetBasePositionAndOrientation(self.body_id, shoulder.tolist(), orientation,
+        pybullet.resetBasePositionAndOrientation(self.body_id, shoulder, orientation,
                                                  physicsClientId=self.client)
-        angles, hand = arm_joint_positions(torso, shoulder, target)
+        angles, hand = _arm_joints(torso, *shoulder, *target)
         pybullet.resetJointStatesMultiDof(self.body_id, self._joints, [[value] for value in angles],
                                           targetVelocities=self._zero_velocities, physicsClientId=self.client)
-        return hand
+        return np.array(hand)
 
     def hand_position(self) -> NDArray[np.float64]:
         """The hand point (middle of the hand) in the world, m, shape (3,)."""
@@ -201,45 +206,76 @@ class HumanBody:
         return np.array(pybullet.getBasePositionAndOrientation(self.body_id, physicsClientId=self.client)[0])
 
 
-def arm_joint_positions(torso_rotation: NDArray[np.float64], shoulder: NDArray[np.float64],
-                        hand_target: NDArray[np.float64]) -> tuple[list[float], NDArray[np.float64]]:
-    """``(joint positions [pitch, yaw, roll, elbow] rad, hand point (3,) m)`` of the right arm
-    with the torso at ``torso_rotation`` (3, 3) and the shoulder at ``shoulder`` (3,).
+def arm_joint_positions(torso_rotation: ArrayLike, shoulder: Sequence[float], hand_target: Sequence[float]
+                        ) -> tuple[list[float], tuple[float, float, float]]:
+    """``(joint positions [pitch, yaw, roll, elbow] rad, hand point (x, y, z) m)`` of the right
+    arm with the torso's rotation ``torso_rotation`` ((3, 3), or its nine entries row by row
+    as ``pybullet.getMatrixFromQuaternion`` gives them) and the shoulder at ``shoulder`` (3,).
 
     Closed-form two-link IK (wrist straight, forearm and hand one link) in the plane
     through shoulder, hand and the natural elbow direction (down and out to the person's
     right); a target out of reach gets the arm stretched toward it, one too near the
     shoulder is pushed out to 0.1 m.
     """
+    rotation = np.asarray(torso_rotation, dtype=float).reshape(9).tolist()
+    sx, sy, sz = np.asarray(shoulder, dtype=float).tolist()
+    tx, ty, tz = np.asarray(hand_target, dtype=float).tolist()
+    return _arm_joints(rotation, sx, sy, sz, tx, ty, tz)
+
+
+def _arm_joints(r: Sequence[float], sx: float, sy: float, sz: float, tx: float, ty: float, tz: float
+                ) -> tuple[list[float], tuple[float, float, float]]:
+    """``arm_joint_positions`` on floats (``r``: the rotation's nine entries row by row); it runs
+    every tick, so the 3-vector algebra is written out."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
     upper, lower = UPPER_ARM_LENGTH_M, FOREARM_TO_HAND_POINT_M
-    offset = hand_target - shoulder
-    distance = math.hypot(*offset)
-    along = offset / distance if distance > 1e-9 else torso_rotation[:, 0]
+    ox, oy, oz = tx - sx, ty - sy, tz - sz
+    distance = math.hypot(ox, oy, oz)
+    if distance > 1e-9:
+        ax, ay, az = ox / distance, oy / distance, oz / distance
+    else:
+        ax, ay, az = r00, r10, r20
     distance = min(max(distance, 0.1), ARM_REACH_M - 1e-9)
-    bend = _ELBOW_DIRECTION - float(_ELBOW_DIRECTION @ along) * along
-    if math.hypot(*bend) < 1e-6:                  # reaching straight along the elbow direction
-        bend = _cross(along, torso_rotation[:, 0])
-    bend /= math.hypot(*bend)
+    ex, ey, ez = _ELBOW_DIRECTION
+    e_along = ex * ax + ey * ay + ez * az
+    bx, by, bz = ex - e_along * ax, ey - e_along * ay, ez - e_along * az
+    if math.hypot(bx, by, bz) < 1e-6:            # reaching straight along the elbow direction
+        bx, by, bz = _cross((ax, ay, az), (r00, r10, r20))
+    length = math.hypot(bx, by, bz)
+    bx, by, bz = bx / length, by / length, bz / length
     cos_shoulder = (upper * upper + distance * distance - lower * lower) / (2 * upper * distance)
     sin_shoulder = math.sqrt(max(0.0, 1.0 - cos_shoulder * cos_shoulder))
-    elbow = shoulder + upper * (cos_shoulder * along + sin_shoulder * bend)
-    hand = shoulder + distance * along
-    arm = (elbow - shoulder) / upper
-    forearm = (hand - elbow) / lower
-    axis = _cross(bend, along)
-    axis /= math.hypot(*axis)
-    flexion = math.atan2(math.hypot(*_cross(arm, forearm)), float(arm @ forearm))
+    elbow_x = sx + upper * (cos_shoulder * ax + sin_shoulder * bx)
+    elbow_y = sy + upper * (cos_shoulder * ay + sin_shoulder * by)
+    elbow_z = sz + upper * (cos_shoulder * az + sin_shoulder * bz)
+    hand = (sx + distance * ax, sy + distance * ay, sz + distance * az)
+    arm = ((elbow_x - sx) / upper, (elbow_y - sy) / upper, (elbow_z - sz) / upper)
+    forearm = ((hand[0] - elbow_x) / lower, (hand[1] - elbow_y) / lower, (hand[2] - elbow_z) / lower)
+    nx, ny, nz = _cross((bx, by, bz), (ax, ay, az))
+    length = math.hypot(nx, ny, nz)
+    nx, ny, nz = nx / length, ny / length, nz / length
+    flexion = math.atan2(math.hypot(*_cross(arm, forearm)),
+                         arm[0] * forearm[0] + arm[1] * forearm[1] + arm[2] * forearm[2])
     # Shoulder: pitch about the torso's y, yaw about the new z, roll about the arm (x);
     # the arm axis is the frame's x after pitch and yaw, the elbow axis its z after roll.
-    local_arm, local_axis = torso_rotation.T @ arm, torso_rotation.T @ axis
-    yaw = math.asin(max(-1.0, min(1.0, float(local_arm[1]))))
-    pitch = math.atan2(-float(local_arm[2]), float(local_arm[0]))
-    z_after = np.array([math.sin(pitch), 0.0, math.cos(pitch)])
-    y_after = np.array([-math.sin(yaw) * math.cos(pitch), math.cos(yaw), math.sin(yaw) * math.sin(pitch)])
-    roll = math.atan2(-float(local_axis @ y_after), float(local_axis @ z_after))
+    # In the torso frame (rotation transposed times the vector):
+    arm_x = r00 * arm[0] + r10 * arm[1] + r20 * arm[2]
+    arm_y = r01 * arm[0] + r11 * arm[1] + r21 * arm[2]
+    arm_z = r02 * arm[0] + r12 * arm[1] + r22 * arm[2]
+    axis_x = r00 * nx + r10 * ny + r20 * nz
+    axis_y = r01 * nx + r11 * ny + r21 * nz
+    axis_z = r02 * nx + r12 * ny + r22 * nz
+    yaw = math.asin(max(-1.0, min(1.0, arm_y)))
+    pitch = math.atan2(-arm_z, arm_x)
+    sin_pitch, cos_pitch, sin_yaw = math.sin(pitch), math.cos(pitch), math.sin(yaw)
+    # the elbow axis against z after the pitch (sin p, 0, cos p) and y after the pitch and
+    # yaw (-sin y cos p, cos y, sin y sin p)
+    along_z = axis_x * sin_pitch + axis_y * 0.0 + axis_z * cos_pitch
+    along_y = axis_x * (-sin_yaw * cos_pitch) + axis_y * math.cos(yaw) + axis_z * (sin_yaw * sin_pitch)
+    roll = math.atan2(-along_y, along_z)
     return [pitch, yaw, roll, flexion], hand
 
 
-def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """a x b for two 3-vectors (numpy.cross costs ~40 us a call; this runs every tick)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+def _cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    """a x b for two 3-vectors."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]

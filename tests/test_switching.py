@@ -16,7 +16,7 @@ import pytest
 
 from teaming.config import ExperimentConfig
 from teaming.episode import EpisodeConfig, build_trial, make_condition_scheduler, run_episode
-from teaming.human import HumanDecision
+from teaming.human import HumanDecision, Participant, ParticipantLike
 from teaming.human.reach import minimum_jerk_position
 
 TIE_OFFSET = np.array([0.04, 0.0, 0.03])
@@ -92,3 +92,17 @@ def test_the_policy_yields_to_the_person_who_switches_onto_its_box(condition):
     intruder, result = intruded_trial(condition)
     assert intruder.target_box is not None, "the robot never descended over a box"
     assert result.metrics["min_distance_m"] >= 0.08
+
+
+def test_the_intruder_and_the_study_participant_both_meet_the_participant_protocol():
+    # The episode needs only decide(view); a stand-in that lacks it is not a participant.
+    config = ExperimentConfig()
+    parts = build_trial(config, 0, "fixed")
+    try:
+        intruder = Intruder(parts.world.box_top_centres, parts.world.human.rest_hand_position)
+        assert isinstance(parts.trial.participant, Participant)
+        assert isinstance(parts.trial.participant, ParticipantLike)
+        assert isinstance(intruder, ParticipantLike)
+        assert not isinstance(object(), ParticipantLike)
+    finally:
+        parts.world.close()

@@ -33,8 +33,8 @@ from teaming.schema import (
 
 if TYPE_CHECKING:
     from teaming.episode import EpisodeConfig
+    from teaming.human.population import PopulationConfig
     from teaming.metrics import MetricsConfig
-    from teaming.population import PopulationConfig
     from teaming.schedulers.base import PredictorConfig
     from teaming.schedulers.motion import MotionConfig
     from teaming.sim.robot import RobotConfig
@@ -53,7 +53,7 @@ CORE_SECTIONS: dict[str, str] = {
     "motion": "teaming.schedulers.motion:MotionConfig",
     "tracker": "teaming.sim.tracker:TrackerConfig",
     "task": "teaming.task:TaskConfig",
-    "human": "teaming.population:PopulationConfig",
+    "human": "teaming.human.population:PopulationConfig",
     "predictor": "teaming.schedulers.base:PredictorConfig",
     "metrics": "teaming.metrics:MetricsConfig",
     "episode": "teaming.episode:EpisodeConfig",
@@ -91,7 +91,7 @@ def section_class(section: str) -> type:
 
 def _default_section(section: str) -> Any:
     if section == "human":
-        from teaming.population import population_config
+        from teaming.human.population import population_config
 
         return population_config(section_class("study")().population)
     return section_class(section)()
@@ -191,7 +191,7 @@ def _conditions_registered(study: Any, table: Mapping[str, Any], sources: Source
 
 def _population_base(study: Any, sources: Sources) -> Any:
     """The named population ``[study] population`` that the [human] section starts from."""
-    from teaming.population import population_config
+    from teaming.human.population import population_config
 
     try:
         return population_config(study.population)

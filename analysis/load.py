@@ -7,15 +7,19 @@ analysis relies on and turns every problem into one readable :class:`ResultsErro
 from __future__ import annotations
 
 import importlib.util
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from teaming.study import results as study_results
+
 BOOL_COLUMNS: tuple[str, ...] = ("collided", "completed")
 """Columns of ``episodes.csv`` that hold True/False."""
+
+TEXT_COLUMNS: tuple[str, ...] = ("end_reason",)
+"""Metrics that are words, not numbers: how a trial ended (``completed``, ``time_limit``, ``stalled``)."""
 
 BOOKKEEPING_COLUMNS: tuple[str, ...] = ("participant", "condition", "order", "seed", "wall_time_s", "sim_steps")
 """Columns of ``episodes.csv`` that describe a trial rather than measure it."""
@@ -73,17 +77,12 @@ class Results:
 
 
 def read_manifest(results_dir: Path) -> dict[str, Any]:
-    """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable."""
-    manifest_path = Path(results_dir) / "manifest.json"
-    if not manifest_path.is_file():
-        return {}
+    """``manifest.json`` of the folder as a dict, {} if the folder has none; ResultsError if unreadable
+    (the study's own reader, ``teaming.study.results.read_manifest``)."""
     try:
-        manifest = json.loads(manifest_path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ResultsError(f"{manifest_path}: not readable JSON ({error})") from None
-    if not isinstance(manifest, dict):
-        raise ResultsError(f"{manifest_path}: expected a JSON object, got {type(manifest).__name__}")
-    return manifest
+        return study_results.read_manifest(results_dir)
+    except study_results.ManifestError as error:
+        raise ResultsError(str(error)) from None
 
 
 DEFAULT_SCENARIO = "gift_wrap"
@@ -191,7 +190,7 @@ def metric_columns(episodes: pd.DataFrame, manifest: dict[str, Any]) -> list[str
     names = manifest.get("metric_names")
     if not isinstance(names, list):
         names = [c for c in episodes.columns if c not in ("participant", "condition")]
-    return [str(c) for c in names if c in episodes.columns and c not in BOOL_COLUMNS]
+    return [str(c) for c in names if c in episodes.columns and c not in BOOL_COLUMNS + TEXT_COLUMNS]
 
 
 def check_numeric(episodes: pd.DataFrame, columns: list[str], source: str) -> None:

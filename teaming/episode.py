@@ -35,6 +35,7 @@ from teaming.schedulers.base import (
     TaskView,
 )
 from teaming.schedulers.registry import make_for
+from teaming.schema import Range, check_fields, param
 from teaming.seeds import trial_seed_sequence
 from teaming.sim.proximity import EXACT_WITHIN_M, Proximity
 from teaming.sim.tracker import Tracker
@@ -48,14 +49,22 @@ _RIGHT, _LEFT = 0, 1
 """Rows of ``Herb.hand_states()``: the stamping (right) arm, then the left."""
 
 
+MAX_CONTROL_HZ = 1000.0
+"""The highest control rate accepted (20x the paper's 50 Hz)."""
+MAX_TIME_LIMIT_S = 3600.0
+"""The longest trial accepted: an hour of simulated time (the paper's trials take about a minute)."""
+
+
 @dataclass(frozen=True)
 class EpisodeConfig:
     """Rates and limits of one trial ([episode] section)."""
 
-    control_hz: float = 50.0
-    """Control tick rate: prediction and robot action (the paper's 50 Hz)."""
-    time_limit_s: float = 180.0
-    """A trial still running at this time ends with ``completed = false``."""
+    control_hz: float = param(50.0, Range(0, MAX_CONTROL_HZ, "Hz", "a rate", open_low=True))
+    """Control tick rate: prediction and robot action (the paper's 50 Hz). The one owner of the
+    rate: the world takes its physics substeps from it, the schedulers their period."""
+    time_limit_s: float = param(180.0, Range(0, MAX_TIME_LIMIT_S, "s", "a duration", open_low=True))
+    """A trial still running at this time ends with ``completed = false`` (at most an hour: a
+    longer one is a typo, and would run for hours of wall time per trial)."""
     stall_after_s: float = 30.0
     """A trial in which, for this long, nothing is tied or stamped, the person is not tying and
     the stamping arm stands still (tool slower than ``[metrics] robot_idle_speed_mps``, whatever
@@ -63,12 +72,7 @@ class EpisodeConfig:
     any wait of a trial that finishes (a bow takes 6-22 s, tying resets the clock); ``inf``: never."""
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.control_hz) and self.control_hz > 0):
-            raise ValueError(f"EpisodeConfig.control_hz = {self.control_hz!r}: expected a rate > 0 Hz")
-        if not (np.isfinite(self.time_limit_s) and self.time_limit_s > 0):
-            raise ValueError(
-                f"EpisodeConfig.time_limit_s = {self.time_limit_s!r}: expected a duration > 0 s"
-            )
+        check_fields(self)
         if not self.stall_after_s > 0:  # NaN fails too; inf is allowed
             raise ValueError(
                 f"EpisodeConfig.stall_after_s = {self.stall_after_s!r}: expected a duration > 0 s (inf: never)"

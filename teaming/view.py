@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import math
 import os
 import sys
@@ -135,23 +134,24 @@ def check_output(path: Path, width_px: int, height_px: int) -> str:
 def load_config(path: Path | None, seed: int | None) -> Any:
     """The experiment config of a TOML file or of a results folder's manifest; UserError if wrong.
 
-    The manifest is read here, not through ``analysis.load.read_manifest``: ``teaming`` does not
-    import ``analysis`` (tests/test_architecture.py); the layout is ``teaming.study.results``'s.
+    The manifest is read by ``teaming.study.results.read_manifest``, the one reader of the file.
     """
     from teaming.config import ConfigError, experiment_from_dict, load_experiment
 
     overrides = {"study": {"seed": seed}} if seed is not None else {}
     try:
         if path is not None and path.is_dir():
+            from teaming.study.results import ManifestError, read_manifest
+
             manifest = path / "manifest.json"
             try:
-                data = json.loads(manifest.read_text())["config"]
-            except FileNotFoundError:
+                data = read_manifest(path).get("config", {} if manifest.is_file() else None)
+            except ManifestError as exc:
+                raise UserError(str(exc)) from None
+            if data is None:
                 raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
-                                "results folder)") from None
-            except (OSError, ValueError, KeyError, TypeError) as exc:
-                raise UserError(f"{manifest}: no readable config ({type(exc).__name__}: {exc})") from None
-            if not isinstance(data, dict):
+                                "results folder)")
+            if not isinstance(data, dict) or not data:
                 raise UserError(f"{manifest}: no readable config (expected a \"config\" table)")
             if seed is not None:
                 data = {**data, "study": {**data.get("study", {}), "seed": seed}}

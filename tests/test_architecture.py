@@ -21,6 +21,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("teaming.sim",),
     ("teaming.human", "teaming.task", "teaming.schedulers", "teaming.safety"),
     ("teaming.metrics",),
+    ("teaming.episode_log",),
     ("teaming.episode",),
     ("teaming.teleop",),
     ("teaming.scenarios",),

@@ -131,6 +131,28 @@ def check_writable(root: Path) -> None:
                                  "this user can create and write") from None
 
 
+class ManifestError(ValueError):
+    """A ``manifest.json`` that cannot be read as a JSON object; the message is one line."""
+
+
+def read_manifest(results_dir: Path) -> dict[str, Any]:
+    """``manifest.json`` of a results folder as a dict, {} if the folder has none; ManifestError if unreadable.
+
+    The one reader of the file this module writes: the viewer, ``--resume`` and
+    ``analysis`` all read it through here.
+    """
+    manifest_path = Path(results_dir) / "manifest.json"
+    if not manifest_path.is_file():
+        return {}
+    try:
+        manifest = json.loads(manifest_path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ManifestError(f"{manifest_path}: not readable JSON ({error})") from None
+    if not isinstance(manifest, dict):
+        raise ManifestError(f"{manifest_path}: expected a JSON object, got {type(manifest).__name__}")
+    return manifest
+
+
 def new_manifest(config_json: Mapping[str, Any], names: Sequence[str]) -> dict[str, Any]:
     """The manifest of a new results folder: package, version, the resolved config, no runs yet."""
     return {
@@ -162,13 +184,13 @@ def open_folder(folder: ResultsFolder, config_json: Any, names: tuple[str, ...],
         )
     if occupied:
         try:
-            manifest = json.loads(folder.manifest.read_text())
-            if not isinstance(manifest, dict):
-                raise ValueError("not a JSON object")
-        except (OSError, ValueError):
+            manifest = read_manifest(root)
+        except ManifestError:
+            manifest = {}
+        if not manifest:
             raise ResultsFolderError(
                 f"{root}: cannot --resume, no readable manifest.json (not a results folder?)"
-            ) from None
+            )
         difference = first_difference(manifest.get("config"), config_json)
         if difference is None and list(manifest.get("metric_names", [])) != list(names):
             difference = "metric names differ from this version's"

@@ -18,7 +18,7 @@ from teaming.episode import (
     substeps_per_tick,
 )
 from teaming.schedulers.registry import available
-from teaming.sim.robot import WAM_JOINT_LIMITS_RAD
+from teaming.sim.herb_geometry import WAM_JOINT_LIMITS_RAD
 
 CONFIG = ExperimentConfig()
 

@@ -11,21 +11,24 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from teaming.sim.robot import (
-    HAND_LINKS,
-    POSTURE_JOINT_POSITIONS_RAD,
-    RobotConfig,
+from teaming.sim.herb_geometry import HAND_LINKS, POSTURE_JOINT_POSITIONS_RAD, RobotConfig
+from teaming.sim.kinematics import (
     UnreachableTargetError,
+    solve_tool_ik,
+    stamp_reach_shortfall_m,
+    tool_frame,
+    tool_jacobian,
+    tool_pose,
+)
+from teaming.sim.velocity_control import (
     hand_heading_rad,
+    heading_error_rad,
     heading_weight,
     joint_velocity_bounds,
     joint_velocity_command,
-    limit_acceleration,
     largest_fraction,
-    solve_tool_ik,
-    stamp_reach_shortfall_m,
-    tool_jacobian,
-    tool_pose,
+    limit_acceleration,
+    posture_velocity,
     wanted_heading_rad,
 )
 from teaming.sim.world import SceneConfig, World
@@ -37,7 +40,7 @@ DH_A_ALPHA_D = [(0, -np.pi / 2, 0), (0, np.pi / 2, 0), (0.045, -np.pi / 2, 0.55)
 LIMITS = np.array([(-2.6, 2.6), (-2.0, 2.0), (-2.8, 2.8), (-0.9, 3.1), (-4.76, 1.24), (-1.6, 1.6), (-3.0, 3.0)])
 SPEEDS = np.array([0.75, 0.75, 2.0, 2.0, 2.5, 2.5, 2.5])
 SHOULDERS = {"right": (0.351, -0.191, 0.913), "left": (0.351, 0.216, 0.913)}
-# Frame 0 on HERB: z0 (J1) forward, x0 down (the mount chosen in teaming/sim/robot.py).
+# Frame 0 on HERB: z0 (J1) forward, x0 down (the mount chosen in teaming/sim/herb_geometry.py).
 FRAME0 = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
 
 
@@ -389,7 +392,7 @@ def test_quaternion_z_axis_equals_pybullets_third_column():
     """The tool axis shortcut is the third column of Bullet's rotation matrix (seeded quaternions)."""
     import pybullet
 
-    from teaming.sim.robot import quaternion_z_axis
+    from teaming.sim.kinematics import quaternion_z_axis
 
     rng = np.random.default_rng(11)
     for q in rng.normal(size=(300, 4)):
@@ -437,21 +440,21 @@ def test_a_joint_held_at_its_limit_no_longer_stops_the_whole_arm(monkeypatch, he
     # lower limit (less the margin), and the tool asked to go on toward home. Kept in the
     # task, the held joint scales every joint's velocity to zero; taken out, the other six
     # carry the tool on.
-    import teaming.sim.robot as robot_module
+    import teaming.sim.velocity_control as control_module
 
     if not held:
-        monkeypatch.setattr(robot_module, "_STUCK_RAD_S", -1.0)   # never take a joint out
+        monkeypatch.setattr(control_module, "_STUCK_RAD_S", -1.0)   # never take a joint out
     config = RobotConfig()
     q = np.array([0.16, -1.95, -0.19, 2.34, -0.28, 0.15, 1.61])
-    position, rotation = robot_module.tool_frame("right", q)
+    position, rotation = tool_frame("right", q)
     jacobian = tool_jacobian("right", q)
     velocity = 0.5 * np.array([-0.36, -1.43, 0.32]) / np.linalg.norm([-0.36, -1.43, 0.32])
-    heading_error = robot_module.heading_error_rad(wanted_heading_rad("right", position),
+    heading_error = heading_error_rad(wanted_heading_rad("right", position),
                                                    hand_heading_rad(rotation))
     command = np.zeros(7)
     for _ in range(50):   # from rest, through the acceleration limit
         command, _ = joint_velocity_command(
-            jacobian, rotation[:, 2], velocity, q, command, q, robot_module.posture_velocity("right", q, config),
+            jacobian, rotation[:, 2], velocity, q, command, q, posture_velocity("right", q, config),
             config, 0.02, heading_error, heading_weight("right", position))
     progress = (jacobian[:3] @ command) @ velocity / (velocity @ velocity)
     assert command[1] >= -1e-12                                 # J2 never goes past its limit
@@ -466,20 +469,20 @@ def test_two_joints_held_at_their_limits_are_both_taken_out(monkeypatch, passes)
     # Where a policy trial once stopped for good on its way to box 3: J5 and J6 both at
     # their upper limits (less the margin). Taking out J6 alone leaves J5 asking to go
     # further, so one pass still stops the arm; a second takes J5 out as well.
-    import teaming.sim.robot as robot_module
+    import teaming.sim.velocity_control as control_module
 
-    monkeypatch.setattr(robot_module, "_MAX_HELD_JOINTS", passes)
+    monkeypatch.setattr(control_module, "_MAX_HELD_JOINTS", passes)
     config = RobotConfig()
     q = np.array([-0.233, -1.461, -1.087, 2.258, 1.19, 1.55, -0.592])
-    position, rotation = robot_module.tool_frame("right", q)
+    position, rotation = tool_frame("right", q)
     jacobian = tool_jacobian("right", q)
     velocity = np.array([0.113, 0.421, -0.058])
-    heading_error = robot_module.heading_error_rad(wanted_heading_rad("right", position),
+    heading_error = heading_error_rad(wanted_heading_rad("right", position),
                                                    hand_heading_rad(rotation))
     command = np.zeros(7)
     for _ in range(50):
         command, _ = joint_velocity_command(
-            jacobian, rotation[:, 2], velocity, q, command, q, robot_module.posture_velocity("right", q, config),
+            jacobian, rotation[:, 2], velocity, q, command, q, posture_velocity("right", q, config),
             config, 0.02, heading_error, heading_weight("right", position))
     progress = (jacobian[:3] @ command) @ velocity / (velocity @ velocity)
     assert command[4] <= 1e-12 and command[5] <= 1e-12        # neither goes past its upper limit

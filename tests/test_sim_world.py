@@ -14,7 +14,7 @@ import pytest
 
 import teaming.sim.world as world_module
 from teaming.assets import urdf_path
-from teaming.sim.robot import UnreachableTargetError
+from teaming.sim.kinematics import UnreachableTargetError
 from teaming.sim.world import (
     BOX_SIZE_M,
     GuiUnavailableError,

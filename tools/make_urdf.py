@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from teaming.sim import human_body as human
-from teaming.sim import robot as herb
+from teaming.sim import herb_geometry as herb
 from teaming.sim import world as lab
 
 HALF_PI = math.pi / 2

@@ -22,14 +22,9 @@ from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
 from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
-from teaming.sim.robot import (
-    POSTURE_JOINT_POSITIONS_RAD,
-    Herb,
-    RobotConfig,
-    UnreachableTargetError,
-    solve_tool_ik,
-    stamp_reach_shortfall_m,
-)
+from teaming.sim.herb_geometry import POSTURE_JOINT_POSITIONS_RAD, RobotConfig
+from teaming.sim.kinematics import UnreachableTargetError, solve_tool_ik, stamp_reach_shortfall_m
+from teaming.sim.robot import Herb
 
 # --- the lab's furniture (FACTS.md: the authors' lab assets) -----------------------------------
 

@@ -5,8 +5,8 @@ user and robot actions are end-effector velocities. The right WAM arm of
 ``herb.urdf`` (PyBullet, DIRECT, its own client) is driven kinematically: every
 control tick a twist (linear m/s, angular rad/s, world frame) becomes joint
 velocities by damped least squares on the full 6-row Jacobian, scaled to the joint
-speed and braking bounds and held to the acceleration limit (``teaming.sim.robot``'s
-pure functions), then integrated; PyBullet's joint states follow. Grasping: a
+speed and braking bounds and held to the acceleration limit (``teaming.sim.velocity_control``'s
+``twist_joint_velocities``, the gift-wrap arm's limits and solver), then integrated; PyBullet's joint states follow. Grasping: a
 canteen, a block and a glass on the table in a per-repetition random order, each
 with several side-grasp poses. Feeding: the hand's marker stands in for a fork (its
 tip is the control point), a plate with three bites, each target the fork pointing
@@ -24,10 +24,14 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
-from teaming.sim.robot import (
-    HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, TOOL_OFFSETS_M, WAM_JOINT_LIMITS_RAD, Herb,
-    damped_inverse_and_null_space, joint_velocity_bounds, largest_fraction, limit_acceleration,
-    tool_frame, tool_jacobian,
+from teaming.sim.herb_geometry import HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, TOOL_OFFSETS_M
+from teaming.sim.kinematics import tool_frame, tool_jacobian
+from teaming.sim.robot import Herb
+from teaming.sim.velocity_control import (
+    joint_velocity_bounds,
+    margin_limits_rad,
+    speed_limits_rad_s,
+    twist_joint_velocities,
 )
 from teaming.sim.world import TABLE_CENTRE_XY_M, TABLE_HEIGHT_M
 from teaming.teleop.pose import PoseTargets, yaw_rotation
@@ -228,10 +232,8 @@ class TwistArm:
         self.point = np.asarray(point_in_plate_m, dtype=float)
         self.start = np.asarray(start_rad, dtype=float)
         self.client, self.herb = client, herb
-        margin = config.joint_limit_margin_rad
-        self.lower = WAM_JOINT_LIMITS_RAD[:, 0] + margin
-        self.upper = WAM_JOINT_LIMITS_RAD[:, 1] - margin
-        self.speeds = np.asarray(HERB_JOINT_SPEED_LIMITS_RAD_S, dtype=float)
+        self.lower, self.upper = margin_limits_rad(config.joint_limit_margin_rad)
+        self.speeds = speed_limits_rad_s(HERB_JOINT_SPEED_LIMITS_RAD_S)
         self.reset()
 
     def reset(self) -> None:
@@ -255,7 +257,8 @@ class TwistArm:
 
         A joint whose solution leaves its bounds is held at that bound and the rest of the
         twist is solved again by the other joints (up to three passes), so one joint at its
-        limit slows only what it must; whatever still does not fit scales the whole velocity."""
+        limit slows only what it must; whatever still does not fit scales the whole velocity
+        (``twist_joint_velocities``, which says how this differs from the gift-wrap arm)."""
         c = self.config
         twist = np.asarray(twist, dtype=float).copy()
         for part, limit in ((slice(0, 3), c.max_tool_linear_mps), (slice(3, 6), c.max_tool_angular_rad_s)):
@@ -265,29 +268,9 @@ class TwistArm:
         dt = c.control_dt_s
         low, high = joint_velocity_bounds(self.q, self.lower, self.upper, self.speeds,
                                           c.joint_acceleration_limit_rad_s2, dt)
-        jacobian = tool_jacobian(SIDE, self.q, self.point)
-        free = np.ones(7, dtype=bool)
-        wanted = np.zeros(7)
-        null = np.eye(7)
-        for _ in range(3):
-            held = np.where(free, 0.0, wanted)
-            inverse, null_free = damped_inverse_and_null_space(jacobian[:, free], c.dls_damping)
-            wanted = held.copy()
-            pull = c.posture_gain_per_s * (self.start - self.q)[free]
-            wanted[free] = inverse @ (twist - jacobian @ held) + null_free @ pull
-            outside = free & ((wanted < low) | (wanted > high))
-            if not outside.any():
-                break
-            wanted[outside] = np.minimum(np.maximum(wanted[outside], low[outside]), high[outside])
-            free &= ~outside
-            if not free.any():
-                break
-        _, null = damped_inverse_and_null_space(jacobian, c.dls_damping)
-        wanted = wanted * largest_fraction(np.zeros(7), wanted, low, high)
-        change = wanted - self.qdot
-        redundant = null @ change
-        change = limit_acceleration(change - redundant, redundant, c.joint_acceleration_limit_rad_s2 * dt)
-        return np.minimum(np.maximum(self.qdot + change, low), high)
+        return twist_joint_velocities(tool_jacobian(SIDE, self.q, self.point), twist,
+                                      c.posture_gain_per_s * (self.start - self.q), self.qdot, low, high,
+                                      c.dls_damping, c.joint_acceleration_limit_rad_s2 * dt)
 
     def command(self, twist: NDArray[np.float64]) -> None:
         """Move for one control period under ``twist`` (6,) (linear m/s, angular rad/s, world)."""

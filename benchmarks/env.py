@@ -62,7 +62,7 @@ def main() -> None:
     args = parser.parse_args()
 
     rows: list[tuple[str, float]] = []
-    with World(SceneConfig()) as world:
+    with World(SceneConfig(), control_hz=50.0) as world:
         def bare() -> int:
             for _ in range(args.steps):
                 world.step_control_period()

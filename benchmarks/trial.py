@@ -53,7 +53,7 @@ def time_trial(config: ExperimentConfig, condition: str) -> tuple[float, float, 
 
 def time_bare_scene(config: ExperimentConfig, ticks: int) -> float:
     """Seconds to step a freshly built bare scene ``ticks`` control periods (building excluded)."""
-    with World(config.scene, config.robot) as world:  # as build_trial builds it
+    with World(config.scene, config.robot, control_hz=config.episode.control_hz) as world:  # as build_trial builds it
         start = time.perf_counter()
         for _ in range(ticks):
             world.step_control_period()

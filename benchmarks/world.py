@@ -62,10 +62,10 @@ def main() -> None:
     args = parser.parse_args()
 
     def build() -> None:
-        World(SceneConfig()).close()
+        World(SceneConfig(), control_hz=50.0).close()
 
     results = [("World(SceneConfig()) build + close", per_call_us(build, 5, max(3, args.repeats // 3))[0])]
-    with World(SceneConfig()) as world:
+    with World(SceneConfig(), control_hz=50.0) as world:
         for name, call, n_calls in rows(world):
             world.robot.reset_to_home()
             results.append((name, per_call_us(call, n_calls, args.repeats)[0]))

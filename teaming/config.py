@@ -480,30 +480,24 @@ def _default_body() -> Any:
 def _check_across_sections(configs: Mapping[str, Any], data: Mapping[str, Any],
                            sources: _Sources) -> None:
     """Checks that join two sections, run here so that they fail before any trial:
-    the two control rates agree and make a whole number of physics steps, the
-    tracker is no faster than the control loop, and the robot and the seated
+    the control rate ([episode], its one owner) makes a whole number of physics steps,
+    the tracker is no faster than the control loop, and the robot and the seated
     person (at the default body) reach every box."""
-    from teaming.episode import substeps_per_tick
-    from teaming.sim.world import check_scene
+    from teaming.sim.world import check_scene, substeps_per_tick
 
     try:
         check_scene(configs["scene"], configs["robot"], _default_body())
     except ValueError as exc:
         raise _reformat(exc, data.get("scene", {}), sources, ("scene",)) from None
 
-    control_hz = configs["episode"].control_hz
-    scene_hz = getattr(configs["scene"], "control_hz", control_hz)
-    if scene_hz != control_hz:
-        # The world steps physics_hz / scene.control_hz substeps per tick while the
-        # episode times a tick as 1 / episode.control_hz: they must agree.
-        path = ("episode", "control_hz") if "control_hz" in data.get("episode", {}) else ("scene", "control_hz")
-        value = control_hz if path[0] == "episode" else scene_hz
-        other = "[scene] control_hz = " if path[0] == "episode" else "[episode] control_hz = "
-        raise sources.error(path, value, f"expected the same rate as {other}"
-                                         f"{format_value(scene_hz if path[0] == 'episode' else control_hz)}")
+    control_hz, physics_hz = configs["episode"].control_hz, configs["scene"].physics_hz
     try:
-        substeps_per_tick(configs["scene"].physics_hz, control_hz)
+        substeps_per_tick(physics_hz, control_hz)
     except ValueError as exc:
+        if "physics_hz" in data.get("scene", {}) and "control_hz" not in data.get("episode", {}):
+            raise sources.error(("scene", "physics_hz"), data["scene"]["physics_hz"],
+                                f"expected a whole multiple of [episode] control_hz = {format_value(control_hz)} "
+                                "(physics steps per control period)") from None
         raise _reformat(exc, data.get("episode", {}), sources, ("episode",)) from None
     try:
         configs["tracker"].validate_against(control_hz)

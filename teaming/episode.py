@@ -69,18 +69,6 @@ class TrialResult:
     info: dict[str, Any] = field(default_factory=dict)
 
 
-def substeps_per_tick(physics_hz: float, control_hz: float) -> int:
-    """Physics steps per control tick; ValueError unless ``physics_hz / control_hz`` is whole."""
-    ratio = physics_hz / control_hz
-    n = int(round(ratio))
-    if n < 1 or abs(ratio - n) > 1e-9:
-        raise ValueError(
-            f"EpisodeConfig.control_hz = {control_hz!r}: the control period must be a whole number "
-            f"of physics steps, but physics_hz / control_hz = {physics_hz!r} / {control_hz!r} = {ratio:.4g}"
-        )
-    return n
-
-
 def task_view(world: World, task: GiftWrapTask, control_dt_s: float) -> TaskView:
     """The trial's fixed geometry as a scheduler sees it."""
     n = task.n_boxes
@@ -168,7 +156,7 @@ class Trial:
         self.task, self.proximity = task, proximity
         self.episode, self.metrics_config = episode, metrics_config
         self.dt_s = 1.0 / episode.control_hz
-        self.substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
+        self.substeps = world.substeps
         self.max_ticks = int(math.ceil(episode.time_limit_s / self.dt_s - 1e-9))
         self.log = EpisodeLog(self.max_ticks, task.n_boxes)
         self.view = task_view(world, task, self.dt_s)
@@ -294,12 +282,11 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
     The caller owns ``parts.world`` and must close it.
     """
     config.tracker.validate_against(config.episode.control_hz)
-    substeps_per_tick(config.scene.physics_hz, config.episode.control_hz)
     params = Population(config.human).sample(config.study.seed, participant)
     participant_rng, tracker_rng, scheduler_rng = (
         np.random.default_rng(s) for s in trial_seed_sequence(config.study.seed, participant, condition).spawn(3)
     )
-    world = World(config.scene, config.robot, gui=gui)
+    world = World(config.scene, config.robot, gui=gui, control_hz=config.episode.control_hz)
     try:
         tracker = Tracker(config.tracker, tracker_rng, control_hz=config.episode.control_hz)
         task = GiftWrapTask(world.box_top_centres, world.scene.box_size_m,

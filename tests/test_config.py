@@ -282,13 +282,15 @@ def test_user_mistakes_are_one_line_naming_file_key_value(tmp_path, text, messag
 
 
 @pytest.mark.parametrize("text, message", [
-    ("[episode]\ncontrol_hz = 25.0\n",
-     "[episode] control_hz = 25.0: expected the same rate as [scene] control_hz = 50.0"),
-    ("[scene]\ncontrol_hz = 25\n[episode]\ncontrol_hz = 25\n",
+    ("[episode]\ncontrol_hz = 60.0\n",
+     "[episode] control_hz = 60.0: expected a rate that makes the control period a whole number of physics steps"),
+    ("[episode]\ncontrol_hz = 25\n",
      "[tracker] rate_hz = 30.0: expected a rate at most the control rate 25.0 Hz"),
-    ("[scene]\nphysics_hz = 240\n", "[scene] physics_hz = 240: expected a whole multiple of control_hz"),
+    ("[scene]\nphysics_hz = 240\n",
+     "[scene] physics_hz = 240: expected a whole multiple of [episode] control_hz = 50.0"),
+    ("[scene]\ncontrol_hz = 50\n", "[scene] control_hz = 50: unknown key"),  # the episode owns the rate
     ("[scene]\nn_boxes = 6\n", "[scene] row_x_m = 0.9: box "),  # a box beyond the arm's or the person's reach
-], ids=["control-rates-differ", "tracker-faster-than-control", "physics-not-a-multiple", "out-of-reach"])
+], ids=["control-period-not-whole-steps", "tracker-faster-than-control", "physics-not-a-multiple", "scene-control-hz-is-no-key", "out-of-reach"])
 def test_checks_across_sections_fail_at_load(tmp_path, text, message):
     assert message in load_error(write(tmp_path, text))
 

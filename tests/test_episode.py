@@ -15,10 +15,10 @@ from teaming.episode import (
     make_condition_scheduler,
     run_episode,
     run_trial,
-    substeps_per_tick,
 )
 from teaming.schedulers.registry import available
 from teaming.sim.herb_geometry import WAM_JOINT_LIMITS_RAD
+from teaming.sim.world import substeps_per_tick
 
 CONFIG = ExperimentConfig()
 

@@ -9,7 +9,8 @@ import pytest
 
 from teaming.assets import experiments_dir
 from teaming.config import load_experiment
-from teaming.episode import run_trial, substeps_per_tick
+from teaming.episode import run_trial
+from teaming.sim.world import substeps_per_tick
 from teaming.metrics import METRIC_NAMES
 from teaming.population import POPULATIONS
 from teaming.teleop import run_teleop_trial

@@ -29,7 +29,7 @@ UPRIGHT = np.array(CONFIG.shoulder_position_m)
 
 @pytest.fixture(scope="module")
 def world():
-    with World(SceneConfig()) as lab:
+    with World(SceneConfig(), control_hz=50.0) as lab:
         yield lab
 
 

@@ -431,7 +431,7 @@ def test_from_world_reads_the_bodies_and_links_the_world_names(two_arms):
 def lab():
     from teaming.sim.world import SceneConfig, World
 
-    with World(SceneConfig()) as world:
+    with World(SceneConfig(), control_hz=50.0) as world:
         yield world, Proximity.from_world(world)
 
 

@@ -75,7 +75,7 @@ def tilt_deg(axis: np.ndarray) -> float:
 
 @pytest.fixture(scope="module")
 def world():
-    with World(SceneConfig()) as lab:
+    with World(SceneConfig(), control_hz=50.0) as lab:
         yield lab
 
 

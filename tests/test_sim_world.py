@@ -16,6 +16,7 @@ import teaming.sim.world as world_module
 from teaming.assets import urdf_path
 from teaming.sim.kinematics import UnreachableTargetError
 from teaming.sim.world import (
+    substeps_per_tick,
     BOX_SIZE_M,
     GuiUnavailableError,
     SceneConfig,
@@ -28,7 +29,7 @@ REPO = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def world():
-    with World(SceneConfig()) as lab:
+    with World(SceneConfig(), control_hz=50.0) as lab:
         yield lab
 
 
@@ -76,13 +77,20 @@ def test_default_row_is_four_boxes_0_3_m_apart_at_0_9_m():
     ({"n_boxes": 2.5}, "n_boxes"),
     ({"transit_height_m": 0.03}, "transit_height_m"),        # below the above-box height
     ({"above_box_m": -0.01}, "above_box_m"),
-    ({"physics_hz": 240.0}, "physics_hz"),                   # 4.8 steps per 50 Hz tick
-    ({"control_hz": 0.0}, "control_hz"),
+    ({"physics_hz": 0.0}, "physics_hz"),
     ({"row_x_m": float("nan")}, "row_x_m"),
 ])
 def test_bad_scene_is_refused_naming_the_setting(changes, field):
     with pytest.raises(ValueError, match=rf"^SceneConfig\.{field} = "):
         dataclasses.replace(SceneConfig(), **changes)
+
+
+def test_a_control_period_of_no_whole_number_of_physics_steps_is_refused_naming_the_episode_rate():
+    # The episode owns the control rate; the world takes its substeps from it, checked once.
+    assert substeps_per_tick(250.0, 50.0) == 5
+    with pytest.raises(ValueError, match=r"^EpisodeConfig\.control_hz = 50.0: .*240.0 / 50.0 = 4.8"):
+        World(SceneConfig(physics_hz=240.0), control_hz=50.0)
+    assert not hasattr(SceneConfig(), "control_hz")
 
 
 def test_a_scene_the_person_cannot_reach_is_refused_before_any_simulation(monkeypatch):
@@ -92,7 +100,7 @@ def test_a_scene_the_person_cannot_reach_is_refused_before_any_simulation(monkey
 
     monkeypatch.setattr(world_module.pybullet, "connect", no_simulation)
     with pytest.raises(ValueError, match=r"^SceneConfig\.row_x_m = 0.7: box 0's top centre .* person's reach"):
-        World(SceneConfig(row_x_m=0.7))
+        World(SceneConfig(row_x_m=0.7), control_hz=50.0)
 
 
 def test_a_box_the_arm_finds_no_ik_for_is_refused_naming_the_setting(monkeypatch):
@@ -133,7 +141,7 @@ def test_boxes_stand_on_the_table_where_the_config_says(world):
 
 def test_one_control_period_is_five_physics_steps_with_gravity():
     # A free-falling probe: semi-implicit Euler gives a drop of g dt^2 (1 + 2 + ... + n).
-    with World(SceneConfig()) as lab:
+    with World(SceneConfig(), control_hz=50.0) as lab:
         assert (lab.substeps, lab.physics_dt_s, lab.control_dt_s) == pytest.approx((5, 1 / 250, 1 / 50))
         sphere = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.01, physicsClientId=lab.client)
         probe = pybullet.createMultiBody(0.1, sphere, basePosition=[3.0, 3.0, 2.0], physicsClientId=lab.client)
@@ -168,7 +176,7 @@ def test_a_stamp_pressed_into_a_box_or_a_hand_on_the_robot_touches_nothing(world
 
 
 def test_worlds_are_independent_clients_and_deterministic():
-    first, second = World(SceneConfig()), World(SceneConfig())
+    first, second = World(SceneConfig(), control_hz=50.0), World(SceneConfig(), control_hz=50.0)
     try:
         assert first.client != second.client
         tips = []
@@ -185,7 +193,7 @@ def test_worlds_are_independent_clients_and_deterministic():
 
 
 def test_close_is_idempotent_and_the_context_manager_closes():
-    with World(SceneConfig()) as lab:
+    with World(SceneConfig(), control_hz=50.0) as lab:
         client = lab.client
         assert pybullet.getConnectionInfo(physicsClientId=client)["isConnected"] == 1
     assert pybullet.getConnectionInfo(physicsClientId=client)["isConnected"] == 0
@@ -201,6 +209,6 @@ def test_gui_without_a_display_is_a_clean_one_line_error(monkeypatch):
 
     monkeypatch.setattr(world_module.pybullet, "connect", no_connect)
     with pytest.raises(GuiUnavailableError) as error:
-        World(SceneConfig(), gui=True)
+        World(SceneConfig(), gui=True, control_hz=50.0)
     assert isinstance(error.value, RuntimeError)
     assert "\n" not in str(error.value) and "DISPLAY" in str(error.value)

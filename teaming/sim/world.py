@@ -46,7 +46,7 @@ class GuiUnavailableError(RuntimeError):
 
 @dataclass(frozen=True)
 class SceneConfig:
-    """The scene: the row of boxes, the stamping heights and the simulation rates.
+    """The scene: the row of boxes, the stamping heights and the physics rate.
 
     ``n_boxes`` boxes stand on the table in one row along y, centred on ``row_y_m``,
     ``box_spacing_m`` apart (centre to centre), their centres at x = ``row_x_m``; box
@@ -64,8 +64,9 @@ class SceneConfig:
     leaning 0.15-0.28 m; box 0, 0.65 m to their left, takes their largest lean
     (HumanBodyConfig).
 
-    ``physics_hz / control_hz`` must be a whole number: ``World.step_control_period``
-    runs that many physics steps (250 Hz: five per 50 Hz tick).
+    ``physics_hz`` is the physics step rate; the control rate is the episode's
+    (``[episode] control_hz``, passed to ``World``), and ``substeps_per_tick`` checks
+    that a control period is a whole number of physics steps (250 Hz: five per 50 Hz tick).
     """
 
     n_boxes: int = 4
@@ -75,7 +76,6 @@ class SceneConfig:
     above_box_m: float = 0.04
     transit_height_m: float = 0.22
     physics_hz: float = 250.0
-    control_hz: float = 50.0
     box_size_m: ClassVar[tuple[float, float, float]] = BOX_SIZE_M
 
     def __post_init__(self) -> None:
@@ -83,7 +83,7 @@ class SceneConfig:
         if isinstance(self.n_boxes, bool) or not isinstance(self.n_boxes, int) or self.n_boxes < 1:
             raise ValueError(f"{name}.n_boxes = {self.n_boxes!r}: expected a whole number >= 1")
         positive = {"box_spacing_m": "a length > 0 m", "transit_height_m": "a height > 0 m",
-                    "physics_hz": "a rate > 0 Hz", "control_hz": "a rate > 0 Hz"}
+                    "physics_hz": "a rate > 0 Hz"}
         for field in (*positive, "row_x_m", "row_y_m", "above_box_m"):
             value = getattr(self, field)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -96,10 +96,6 @@ class SceneConfig:
         if self.transit_height_m <= self.above_box_m:
             raise ValueError(f"{name}.transit_height_m = {self.transit_height_m!r}: expected a height above "
                              f"above_box_m = {self.above_box_m} m (the robot descends from transit to above-box)")
-        ratio = self.physics_hz / self.control_hz
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f"{name}.physics_hz = {self.physics_hz!r}: expected a whole multiple of "
-                             f"control_hz = {self.control_hz!r} (physics steps per control period)")
         if self.n_boxes > 1 and self.box_spacing_m < BOX_SIZE_M[0]:
             raise ValueError(f"{name}.box_spacing_m = {self.box_spacing_m!r}: expected at least the box "
                              f"width {BOX_SIZE_M[0]} m, else neighbouring boxes overlap")
@@ -147,6 +143,20 @@ class SceneConfig:
         return self.stamp_down(k) + (0.0, 0.0, self.transit_height_m)
 
 
+def substeps_per_tick(physics_hz: float, control_hz: float) -> int:
+    """Physics steps per control tick, ``physics_hz / control_hz``; ValueError naming
+    ``[episode] control_hz`` unless that is a whole number >= 1. The one check of the ratio:
+    ``World`` and the config validation both call it."""
+    ratio = physics_hz / control_hz
+    n = int(round(ratio))
+    if n < 1 or abs(ratio - n) > 1e-9:
+        raise ValueError(
+            f"EpisodeConfig.control_hz = {control_hz!r}: expected a rate that makes the control period a "
+            f"whole number of physics steps ([scene] physics_hz / control_hz = {physics_hz!r} / {control_hz!r} "
+            f"= {ratio:.4g})")
+    return n
+
+
 @functools.lru_cache(maxsize=64)
 def stamp_joint_positions(scene: SceneConfig, joint_limit_margin_rad: float = 0.05) -> NDArray[np.float64]:
     """The right arm's joint positions (rad) for each box's transit, above-box and stamp-down
@@ -187,17 +197,19 @@ class World:
     """The lab in its own PyBullet client: ``client`` (the id), ``table_id``, ``box_ids``,
     ``box_top_centres`` (n_boxes, 3), ``robot`` (Herb), ``human`` (HumanBody).
 
-    The scene is checked (``check_scene``) before anything is built. Gravity is on; the
+    ``control_hz`` is the episode's control rate (``[episode] control_hz``, its one owner):
+    ``step_control_period`` advances ``control_dt_s = 1 / control_hz``, ``substeps`` physics
+    steps of ``physics_dt_s``. The scene is checked (``check_scene``) before anything is built. Gravity is on; the
     table and boxes are static; HERB and the person collide with nothing (see Herb,
     HumanBody). ``gui=True`` opens PyBullet's viewer, or raises GuiUnavailableError.
     Use as a context manager or call ``close()`` (idempotent).
     """
 
     def __init__(self, scene: SceneConfig, robot: RobotConfig = RobotConfig(), gui: bool = False,
-                 human: HumanBodyConfig = HumanBodyConfig()) -> None:
+                 human: HumanBodyConfig = HumanBodyConfig(), *, control_hz: float) -> None:
+        self.substeps = substeps_per_tick(scene.physics_hz, control_hz)
         check_scene(scene, robot, human)
         self.scene, self.gui = scene, gui
-        self.substeps = int(round(scene.physics_hz / scene.control_hz))
         self.physics_dt_s = 1.0 / scene.physics_hz
         self.control_dt_s = self.substeps * self.physics_dt_s
         self.time_s = 0.0

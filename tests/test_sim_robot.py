@@ -31,7 +31,7 @@ from teaming.sim.velocity_control import (
     posture_velocity,
     wanted_heading_rad,
 )
-from teaming.sim.world import SceneConfig, World
+from teaming.sim.world import ARM_DYNAMICS, SceneConfig, World
 
 # The WAM's standard DH table and limits as FACTS.md states them, typed in again here
 # so the URDF is checked against the facts, not against the code that wrote it.
@@ -73,9 +73,10 @@ def tilt_deg(axis: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(-axis[2], -1.0, 1.0))))
 
 
-@pytest.fixture(scope="module")
-def world():
-    with World(SceneConfig(), control_hz=50.0) as lab:
+@pytest.fixture(scope="module", params=ARM_DYNAMICS)
+def world(request):
+    """The default scene, once with kinematic arms and once with physics-driven ones."""
+    with World(SceneConfig(arm_dynamics=request.param), control_hz=50.0) as lab:
         yield lab
 
 

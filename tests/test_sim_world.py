@@ -141,7 +141,7 @@ def test_boxes_stand_on_the_table_where_the_config_says(world):
 
 def test_one_control_period_is_five_physics_steps_with_gravity():
     # A free-falling probe: semi-implicit Euler gives a drop of g dt^2 (1 + 2 + ... + n).
-    with World(SceneConfig(), control_hz=50.0) as lab:
+    with World(SceneConfig(arm_dynamics="dynamic"), control_hz=50.0) as lab:
         assert (lab.substeps, lab.physics_dt_s, lab.control_dt_s) == pytest.approx((5, 1 / 250, 1 / 50))
         sphere = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.01, physicsClientId=lab.client)
         probe = pybullet.createMultiBody(0.1, sphere, basePosition=[3.0, 3.0, 2.0], physicsClientId=lab.client)
@@ -150,6 +150,30 @@ def test_one_control_period_is_five_physics_steps_with_gravity():
         z = pybullet.getBasePositionAndOrientation(probe, physicsClientId=lab.client)[0][2]
         assert 2.0 - z == pytest.approx(9.81 * (1 / 250) ** 2 * 15, rel=1e-3)
         assert lab.time_s == pytest.approx(0.02)
+
+
+def test_kinematic_arms_move_by_the_integral_of_their_command_without_a_physics_step(monkeypatch):
+    with World(SceneConfig(), control_hz=50.0) as lab:
+        assert SceneConfig().arm_dynamics == "kinematic" and lab.kinematic_arms
+        right, left = lab.robot.right, lab.robot.left
+        right.command_tool_velocity(np.array([0.1, 0.2, -0.2]))
+        command = right._command.copy()
+        before, left_before = right.joint_positions(), left.joint_positions()
+        monkeypatch.setattr(world_module.pybullet, "stepSimulation",
+                            lambda **kwargs: pytest.fail("a physics step in a kinematic world"))
+        lab.step_control_period()
+        np.testing.assert_array_equal(right.joint_positions(), before + command * lab.control_dt_s)
+        np.testing.assert_array_equal(right.joint_velocities(), command)
+        np.testing.assert_array_equal(left.joint_positions(), left_before)     # the held arm stays put
+        assert lab.time_s == pytest.approx(0.02)
+        right.hold()
+        lab.step_control_period()
+        assert not right.joint_velocities().any()
+
+
+def test_a_scene_names_its_arm_dynamics():
+    with pytest.raises(ValueError, match=r"^SceneConfig\.arm_dynamics = 'physics': expected one of 'kinematic', 'dynamic'"):
+        SceneConfig(arm_dynamics="physics")
 
 
 def test_the_table_and_boxes_do_not_move(world):

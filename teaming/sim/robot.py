@@ -43,12 +43,15 @@ class Arm:
 
     Made by ``Herb``; ``body_id`` is HERB's multibody, ``tool_link_index`` the link whose
     frame is the control point (stamp tip / palm centre) with its z axis the tool axis.
+    ``kinematic``: the joints follow the commands exactly (``Herb.move_kinematically``
+    integrates them once per control period); else joint motors drive them under physics.
     """
 
     def __init__(self, client: int, body_id: int, side: Side, joint_indices: list[int],
                  tool_link_index: int, movable_joint_indices: list[int], config: RobotConfig,
-                 control_dt_s: float) -> None:
+                 control_dt_s: float, kinematic: bool = False) -> None:
         self.client, self.body_id, self.side, self.config = client, body_id, side, config
+        self.kinematic = kinematic
         self.joint_indices = list(joint_indices)
         self.tool_link_index = tool_link_index
         self.control_dt_s = control_dt_s
@@ -118,7 +121,8 @@ class Arm:
         ``config.max_tool_speed_mps``, tool axis held down, joint position, velocity and
         acceleration limits respected (``joint_velocity_command`` on PyBullet's Jacobian of
         the control point). Meant to be called every control period; a command holds
-        until the next one (or ``hold``)."""
+        until the next one (or ``hold``). Kinematic arms only keep the command: the
+        next ``Herb.move_kinematically`` moves them; the others set their motors now."""
         states = pybullet.getJointStates(self.body_id, self._movable, physicsClientId=self.client)
         q_all = [state[0] for state in states]
         q = np.array([q_all[c] for c in self._columns])
@@ -139,14 +143,16 @@ class Arm:
             self._reference, posture_velocity(self.side, q, self.config), self.config, self.control_dt_s,
             heading_error, weight)
         self._command = command
+        if self.kinematic:
+            return
         self._reference = self._reference + command * self.control_dt_s
         pybullet.setJointMotorControlArray(self.body_id, self.joint_indices, pybullet.VELOCITY_CONTROL,
                                            targetVelocities=motors.tolist(), forces=self._forces,
                                            physicsClientId=self.client)
 
     def hold(self) -> None:
-        """Hold the joints where they are now (position motors), whatever the last command was;
-        the next ``command_tool_velocity`` starts from rest."""
+        """Hold the joints where they are now (position motors; a kinematic arm stays put),
+        whatever the last command was; the next ``command_tool_velocity`` starts from rest."""
         q = self.joint_positions()
         self._command = np.zeros(7)
         self._reference = q
@@ -173,10 +179,13 @@ class Herb:
     ``end_effector_link_indices`` lists both hands' palm and fingers and the stamp. HERB
     collides with nothing in PyBullet (the task detects a stamp touch geometrically and
     proximity measures distances with FCL), so arms never push or get pushed.
+    ``kinematic=True``: the arms move by ``move_kinematically`` (no physics needed); else
+    their joint motors move them when the client steps its physics.
     """
 
-    def __init__(self, client: int, config: RobotConfig = RobotConfig(), control_dt_s: float = 0.02) -> None:
-        self.client, self.config = client, config
+    def __init__(self, client: int, config: RobotConfig = RobotConfig(), control_dt_s: float = 0.02,
+                 kinematic: bool = False) -> None:
+        self.client, self.config, self.kinematic = client, config, kinematic
         self.body_id = pybullet.loadURDF(str(urdf_path("herb.urdf")), [0.0, 0.0, 0.0], useFixedBase=True,
                                          flags=pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_USE_IMPLICIT_CYLINDER,
                                          physicsClientId=client)
@@ -196,10 +205,11 @@ class Herb:
         ] + [self.link_indices[STAMP_LINK]]
         arms = {
             side: Arm(client, self.body_id, side, [self.joint_indices[n] for n in arm_joint_names(side)],
-                      self.link_indices[TOOL_LINKS[side]], movable, config, control_dt_s)
+                      self.link_indices[TOOL_LINKS[side]], movable, config, control_dt_s, kinematic)
             for side in SIDES
         }
         self.right, self.left = arms["right"], arms["left"]
+        self._arm_joints = [*self.right.joint_indices, *self.left.joint_indices]
         self.reset_to_home()
 
     def hand_states(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -213,6 +223,20 @@ class Herb:
         rotation = np.array(pybullet.getMatrixFromQuaternion(right[5], physicsClientId=self.client)).reshape(3, 3)
         points = np.stack((stamp_hand_points(right[4], rotation), np.repeat([left[4]], 4, axis=0)))
         return np.array((right[4], left[4])), np.array((right[6], left[6])), points
+
+    def move_kinematically(self) -> None:
+        """Advance kinematic arms by one control period: each arm's joints go to where its
+        command (held since the last ``command_tool_velocity``, zero after ``hold``) takes
+        them in ``control_dt_s``, moving at that command, both arms in one PyBullet call.
+        The command is already inside the joint position, speed and acceleration limits
+        (``joint_velocity_command``), so the limits hold exactly as in the dynamic mode."""
+        positions, velocities = [], []
+        for arm in (self.right, self.left):
+            arm._reference = arm._reference + arm._command * arm.control_dt_s
+            positions.extend([float(value)] for value in arm._reference)
+            velocities.extend([float(value)] for value in arm._command)
+        pybullet.resetJointStatesMultiDof(self.body_id, self._arm_joints, positions, velocities,
+                                          physicsClientId=self.client)
 
     def hand_points(self) -> NDArray[np.float64]:
         """Points (2, 4, 3) m along both hands (``hand_states``' third part)."""

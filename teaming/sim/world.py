@@ -14,7 +14,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 import pybullet
@@ -38,6 +38,7 @@ BOX_TOP_Z_M = TABLE_HEIGHT_M + BOX_SIZE_M[2]
 BOX_COLOURS = ((0.85, 0.2, 0.2, 1.0), (0.2, 0.65, 0.3, 1.0), (0.95, 0.95, 0.95, 1.0),
                (0.25, 0.4, 0.85, 1.0), (0.95, 0.75, 0.2, 1.0), (0.6, 0.3, 0.7, 1.0))
 GRAVITY_M_S2 = 9.81
+ARM_DYNAMICS = ("kinematic", "dynamic")
 
 
 class GuiUnavailableError(RuntimeError):
@@ -64,6 +65,13 @@ class SceneConfig:
     leaning 0.15-0.28 m; box 0, 0.65 m to their left, takes their largest lean
     (HumanBodyConfig).
 
+    ``arm_dynamics``: ``"kinematic"`` (the default) moves HERB's arms by integrating the
+    commanded joint velocities over each control period and setting the joint states,
+    with no physics step (nothing else in the scene needs one: the person is kinematic
+    too, the furniture static); ``"dynamic"`` drives them by joint motors through
+    ``physics_hz / control_hz`` physics steps per period. The commands, and so the
+    joint limits, are the same in both.
+
     ``physics_hz`` is the physics step rate; the control rate is the episode's
     (``[episode] control_hz``, passed to ``World``), and ``substeps_per_tick`` checks
     that a control period is a whole number of physics steps (250 Hz: five per 50 Hz tick).
@@ -76,6 +84,7 @@ class SceneConfig:
     above_box_m: float = 0.04
     transit_height_m: float = 0.22
     physics_hz: float = 250.0
+    arm_dynamics: Literal["kinematic", "dynamic"] = "kinematic"
     box_size_m: ClassVar[tuple[float, float, float]] = BOX_SIZE_M
 
     def __post_init__(self) -> None:
@@ -91,6 +100,9 @@ class SceneConfig:
         for field, expected in positive.items():
             if getattr(self, field) <= 0:
                 raise ValueError(f"{name}.{field} = {getattr(self, field)!r}: expected {expected}")
+        if self.arm_dynamics not in ARM_DYNAMICS:
+            raise ValueError(f"{name}.arm_dynamics = {self.arm_dynamics!r}: expected one of "
+                             + ", ".join(repr(mode) for mode in ARM_DYNAMICS))
         if self.above_box_m < 0:
             raise ValueError(f"{name}.above_box_m = {self.above_box_m!r}: expected a height >= 0 m")
         if self.transit_height_m <= self.above_box_m:
@@ -199,8 +211,8 @@ class World:
 
     ``control_hz`` is the episode's control rate (``[episode] control_hz``, its one owner):
     ``step_control_period`` advances ``control_dt_s = 1 / control_hz``, ``substeps`` physics
-    steps of ``physics_dt_s``. The scene is checked (``check_scene``) before anything is built. Gravity is on; the
-    table and boxes are static; HERB and the person collide with nothing (see Herb,
+    steps of ``physics_dt_s``. The scene is checked (``check_scene``) before anything is
+    built. Gravity is on; the table and boxes are static; HERB and the person collide with nothing (see Herb,
     HumanBody). ``gui=True`` opens PyBullet's viewer, or raises GuiUnavailableError.
     Use as a context manager or call ``close()`` (idempotent).
     """
@@ -210,6 +222,7 @@ class World:
         self.substeps = substeps_per_tick(scene.physics_hz, control_hz)
         check_scene(scene, robot, human)
         self.scene, self.gui = scene, gui
+        self.kinematic_arms = scene.arm_dynamics == "kinematic"
         self.physics_dt_s = 1.0 / scene.physics_hz
         self.control_dt_s = self.substeps * self.physics_dt_s
         self.time_s = 0.0
@@ -240,13 +253,17 @@ class World:
             pybullet.changeVisualShape(box, -1, rgbaColor=BOX_COLOURS[k % len(BOX_COLOURS)],
                                        physicsClientId=client)
             self.box_ids.append(box)
-        self.robot = Herb(client, robot, self.control_dt_s)
+        self.robot = Herb(client, robot, self.control_dt_s, kinematic=self.kinematic_arms)
         self.human = HumanBody(client, human)
 
     def step_control_period(self) -> None:
-        """Advance the physics by one control period (``substeps`` steps of ``physics_dt_s``)."""
-        for _ in range(self.substeps):
-            pybullet.stepSimulation(physicsClientId=self.client)
+        """Advance the world by one control period: kinematic arms move in one call and
+        no physics step runs; dynamic arms by ``substeps`` physics steps of ``physics_dt_s``."""
+        if self.kinematic_arms:
+            self.robot.move_kinematically()
+        else:
+            for _ in range(self.substeps):
+                pybullet.stepSimulation(physicsClientId=self.client)
         self.time_s += self.control_dt_s
 
     def close(self) -> None:

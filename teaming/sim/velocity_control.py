@@ -4,13 +4,18 @@ damped least squares with a null-space posture, the stamp hand's heading task.
 The gift-wrap arm (``joint_velocity_command``) and the teleoperation arm
 (``twist_joint_velocities``) share the limits, the solver and the acceleration rule;
 where their rules differ (a joint at its bound) the functions say so.
+
+Every control period runs this on 5- to 7-element vectors, where a numpy call costs more
+than its arithmetic: elementwise steps run on Python floats, in the same IEEE operations
+and order as the numpy expressions they replaced (so to the last bit), and the SVD is
+LAPACK's through numpy's own gufunc, without ``numpy.linalg.svd``'s wrapper.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,14 +37,33 @@ _MAX_DRIFT_RAD_S = 0.05   # bound on the drift correction: it only ever undoes t
 _LIMIT_ZONE_RAD = 0.3     # posture_velocity pushes joints out of this zone inside their limits
 _LIMIT_PUSH_PER_S = 4.0   # ... at this rate per rad of intrusion
 
+try:  # LAPACK gesdd behind numpy.linalg.svd, called without the wrapper (same numbers)
+    from numpy.linalg import _umath_linalg
+
+    _SVD = _umath_linalg.svd_s
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without the private gufunc
+    _SVD = None
+
 def posture_velocity(side: Side, joint_positions_rad: ArrayLike, config: RobotConfig) -> NDArray[np.float64]:
     """The joint velocity (7,) rad/s the arm's redundancy is spent on: drift toward the
     control posture, and out of a zone near each joint limit (where the braking bounds
     would otherwise stop the whole arm)."""
-    q = np.asarray(joint_positions_rad, dtype=float)
-    lower, upper = margin_limits_rad(config.joint_limit_margin_rad)
-    push = np.maximum(0.0, _LIMIT_ZONE_RAD - (q - lower)) - np.maximum(0.0, _LIMIT_ZONE_RAD - (upper - q))
-    return config.posture_gain_per_s * (POSTURE_JOINT_POSITIONS_RAD[side] - q) + _LIMIT_PUSH_PER_S * push
+    q = np.asarray(joint_positions_rad, dtype=float).tolist()
+    lower, upper, _ = _limit_floats(config.joint_limit_margin_rad, config.joint_speed_limits_rad_s)
+    gain, zone = config.posture_gain_per_s, _LIMIT_ZONE_RAD
+    out = []
+    for qi, lo, up, target in zip(q, lower, upper, _POSTURE_FLOATS[side]):
+        push = _max0(zone - (qi - lo)) - _max0(zone - (up - qi))
+        out.append(gain * (target - qi) + _LIMIT_PUSH_PER_S * push)
+    return np.array(out)
+
+
+_POSTURE_FLOATS = {side: tuple(q.tolist()) for side, q in POSTURE_JOINT_POSITIONS_RAD.items()}
+
+
+def _max0(x: float) -> float:
+    """``np.maximum(0.0, x)`` of one float."""
+    return 0.0 if 0.0 >= x else x
 
 
 def hand_heading_rad(tool_rotation: NDArray[np.float64]) -> float:
@@ -60,8 +84,8 @@ def wanted_heading_rad(side: Side, tool_position_m: ArrayLike) -> float | None:
     with a person tying that box). The idle left arm holds only the tool axis."""
     if side != "right":
         return None
-    offset = np.asarray(tool_position_m, dtype=float) - np.asarray(SHOULDER_POSITIONS_M["right"])
-    return math.atan2(offset[1], offset[0])
+    shoulder_x, shoulder_y, _ = SHOULDER_POSITIONS_M["right"]
+    return math.atan2(float(tool_position_m[1]) - shoulder_y, float(tool_position_m[0]) - shoulder_x)
 
 
 def heading_weight(side: Side, tool_position_m: ArrayLike) -> float:
@@ -80,7 +104,7 @@ def heading_error_rad(wanted_rad: float, actual_rad: float) -> float:
     return (wanted_rad - actual_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
-# --- velocity control, pure numpy --------------------------------------------------------------
+# --- velocity control --------------------------------------------------------------------------
 
 
 def joint_velocity_bounds(
@@ -91,13 +115,36 @@ def joint_velocity_bounds(
     within the speed limit, and slow enough to brake to a stop (at ``acceleration_rad_s2``,
     one period late) before ``lower_rad``/``upper_rad``. Always ``low <= 0 <= high``.
     """
+    low, high = _bounds(_floats(q_rad), _floats(lower_rad), _floats(upper_rad), _floats(speed_rad_s),
+                        acceleration_rad_s2, dt_s)
+    return np.array(low), np.array(high)
+
+
+def _bounds(q: Sequence[float], lower: Sequence[float], upper: Sequence[float], speeds: Sequence[float],
+            acceleration_rad_s2: float, dt_s: float) -> tuple[list[float], list[float]]:
+    """``joint_velocity_bounds`` on floats: ``(low, high)`` lists."""
     step = acceleration_rad_s2 * dt_s
-    # Both sides at once, row 0 toward the lower limits, row 1 the upper (one ufunc per step).
-    distance = np.maximum(np.stack((q_rad - lower_rad, upper_rad - q_rad)), 0.0)
-    brake = np.minimum(np.sqrt(step * step / 4 + 2 * acceleration_rad_s2 * distance) - step / 2,
-                       distance / dt_s)
-    bounds = np.minimum(speed_rad_s, brake)
-    return -bounds[0], bounds[1]
+    quarter, half, twice = step * step / 4, step / 2, 2 * acceleration_rad_s2
+    low, high = [], []
+    for qi, lo, up, speed in zip(q, lower, upper, speeds):
+        below, above = qi - lo, up - qi
+        below = below if below >= 0.0 else 0.0
+        above = above if above >= 0.0 else 0.0
+        brake_low = _min(math.sqrt(quarter + twice * below) - half, below / dt_s)
+        brake_high = _min(math.sqrt(quarter + twice * above) - half, above / dt_s)
+        low.append(-_min(speed, brake_low))
+        high.append(_min(speed, brake_high))
+    return low, high
+
+
+def _min(a: float, b: float) -> float:
+    """``np.minimum(a, b)`` of two floats."""
+    return a if a <= b else b
+
+
+def _floats(x: ArrayLike) -> list[float]:
+    """``x`` (n,) as a list of Python floats (whose arithmetic is faster than numpy scalars')."""
+    return x.tolist() if isinstance(x, np.ndarray) else [float(v) for v in x]
 
 
 def limit_acceleration(
@@ -110,12 +157,17 @@ def limit_acceleration(
     toward the new command, keeping its path); the posture part, ``null_change_rad_s`` (n,),
     gets what room is left, scaled the same way.
     """
-    # Bounds as scalars (they broadcast): every joint has the same one.
-    task = largest_fraction(0.0, task_change_rad_s, -max_change_rad_s, max_change_rad_s)
-    if task < 1.0:
-        return task_change_rad_s * task
-    return task_change_rad_s + null_change_rad_s * largest_fraction(
-        task_change_rad_s, null_change_rad_s, -max_change_rad_s, max_change_rad_s)
+    return np.array(_limit_acceleration(_floats(task_change_rad_s), _floats(null_change_rad_s), max_change_rad_s))
+
+
+def _limit_acceleration(task: list[float], null: list[float], max_change_rad_s: float) -> list[float]:
+    """``limit_acceleration`` on floats."""
+    n = len(task)
+    fraction = _fraction([0.0] * n, task, [-max_change_rad_s] * n, [max_change_rad_s] * n)
+    if fraction < 1.0:
+        return [t * fraction for t in task]
+    rest = _fraction(task, null, [-max_change_rad_s] * n, [max_change_rad_s] * n)
+    return [t + c * rest for t, c in zip(task, null)]
 
 
 def damped_inverse_and_null_space(
@@ -125,9 +177,14 @@ def damped_inverse_and_null_space(
     (m, n), from one SVD: the inverse J^T (J J^T + damping^2 I)^-1, and the exact projector
     onto the joint motions that leave the task unchanged (so a posture motion never
     moves the tool)."""
-    u, sigma, vt = np.linalg.svd(jacobian, full_matrices=False)
+    if _SVD is None:  # pragma: no cover
+        u, sigma, vt = np.linalg.svd(jacobian, full_matrices=False)
+    else:
+        u, sigma, vt = _SVD(jacobian, signature="d->ddd")
+        if not sigma[0] == sigma[0]:   # NaN: what numpy.linalg.svd raises on
+            raise np.linalg.LinAlgError("SVD did not converge")
     inverse = (vt.T * (sigma / (sigma * sigma + damping * damping))) @ u.T
-    rows = vt[sigma > 1e-9]
+    rows = vt if sigma[-1] > 1e-9 else vt[sigma > 1e-9]
     return inverse, _identity(jacobian.shape[1]) - rows.T @ rows
 
 
@@ -157,10 +214,11 @@ def speed_limits_rad_s(speeds: tuple[float, ...]) -> NDArray[np.float64]:
     return array
 
 
-def _clip(x: NDArray[np.float64], low: Any, high: Any) -> NDArray[np.float64]:
-    """``np.clip(x, low, high)`` for bounds with ``low <= high`` (two ufuncs: np.clip's wrapper
-    costs more than the clipping of seven numbers)."""
-    return np.minimum(np.maximum(x, low), high)
+@functools.lru_cache(maxsize=8)
+def _limit_floats(margin_rad: float, speeds: tuple[float, ...]) -> tuple[tuple[float, ...], ...]:
+    """``(lower, upper, speeds)`` of ``margin_limits_rad`` and ``speed_limits_rad_s`` as float tuples."""
+    lower, upper = margin_limits_rad(margin_rad)
+    return tuple(lower.tolist()), tuple(upper.tolist()), tuple(speed_limits_rad_s(speeds).tolist())
 
 
 def largest_fraction(base: NDArray[np.float64], step: NDArray[np.float64], low: NDArray[np.float64],
@@ -168,14 +226,25 @@ def largest_fraction(base: NDArray[np.float64], step: NDArray[np.float64], low: 
     """The largest s in [0, 1] with ``low <= base + s * step <= high`` (``step`` (n,), the others
     (n,) or scalars, ``base`` inside the bounds): how much of ``step`` fits, the same fraction
     for every joint."""
-    target = base + step
-    over, under = target > high, target < low
-    if not (over.any() or under.any()):
-        return 1.0
-    room = np.ones_like(step)
-    np.divide(high - base, step, out=room, where=over)
-    np.divide(low - base, step, out=room, where=under)
-    return min(max(float(room.min()), 0.0), 1.0)
+    step = np.asarray(step, dtype=float)
+    base, low, high = (np.broadcast_to(np.asarray(x, dtype=float), step.shape).tolist() for x in (base, low, high))
+    return _fraction(base, step.tolist(), low, high)
+
+
+def _fraction(base: Sequence[float], step: Sequence[float], low: Sequence[float], high: Sequence[float]) -> float:
+    """``largest_fraction`` on floats, each sequence (n,)."""
+    room = 1.0   # what numpy's min over the per-joint room gives once clamped to [0, 1]
+    for b, s, lo, hi in zip(base, step, low, high):
+        target = b + s
+        if target > hi:
+            r = (hi - b) / s
+        elif target < lo:
+            r = (lo - b) / s
+        else:
+            continue
+        if r < room:
+            room = r
+    return min(max(room, 0.0), 1.0)
 
 
 def joint_velocity_command(
@@ -199,35 +268,65 @@ def joint_velocity_command(
     (the tool slows on its path); a joint with no room left the way it is asked to go is
     first taken out of the task and the rest solved again (up to ``_MAX_HELD_JOINTS``
     joints, one pass each), keeping the solution that lets the largest fraction through.
-    The change from ``previous_rad_s`` (the last
-    ``command``) is then held to the acceleration limit, the task's part first
-    (``limit_acceleration``). ``motors`` adds the pull back onto ``reference_rad`` (where
-    the commands so far should have taken the joints); both keep the braking bounds,
-    which outrank the acceleration limit.
+    The change from ``previous_rad_s`` (the last ``command``) is then held to the
+    acceleration limit, the task's part first (``limit_acceleration``). ``motors`` adds
+    the pull back onto ``reference_rad`` (where the commands so far should have taken the
+    joints); both keep the braking bounds, which outrank the acceleration limit.
     """
-    velocity = np.asarray(tool_velocity_mps, dtype=float)
-    speed = math.hypot(*velocity)
+    vx, vy, vz = _floats(tool_velocity_mps)
+    speed = math.hypot(vx, vy, vz)
     if speed > config.max_tool_speed_mps:
-        velocity = velocity * (config.max_tool_speed_mps / speed)
+        scale = config.max_tool_speed_mps / speed
+        vx, vy, vz = vx * scale, vy * scale, vz * scale
     # Turn the axis toward -z: angular velocity gain * (axis x (0, 0, -1)), its x and y.
     gain = config.orientation_gain_per_s
-    rows = [velocity[0], velocity[1], velocity[2], -gain * tool_axis[1], gain * tool_axis[0]]
+    ax, ay = float(tool_axis[0]), float(tool_axis[1])
+    rows = [vx, vy, vz, -gain * ay, gain * ax]
     if heading_error is not None and heading_weight > 0.0:
         rows.append(heading_weight * min(max(gain * heading_error, -_MAX_HEADING_RATE_RAD_S), _MAX_HEADING_RATE_RAD_S))
         jacobian = jacobian.copy()
         jacobian[5] *= heading_weight
     task = np.array(rows)
-    lower, upper = margin_limits_rad(config.joint_limit_margin_rad)
-    low, high = joint_velocity_bounds(q_rad, lower, upper, speed_limits_rad_s(config.joint_speed_limits_rad_s),
-                                      config.joint_acceleration_limit_rad_s2, dt_s)
+    lower, upper, speeds = _limit_floats(config.joint_limit_margin_rad, config.joint_speed_limits_rad_s)
+    q = _floats(q_rad)
+    low, high = _bounds(q, lower, upper, speeds, config.joint_acceleration_limit_rad_s2, dt_s)
     task_jacobian = jacobian[:len(rows)]
     inverse, null = damped_inverse_and_null_space(task_jacobian, config.dls_damping)
     wanted = inverse @ task + null @ posture_rad_s
-    fraction = largest_fraction(0.0, wanted, low, high)
-    # A joint held at a position limit (no room left the way it is asked to go) would
-    # scale the whole motion to nothing: take it out of the task and solve again with
-    # the others (saturation in the null space), joint by joint as more turn out to be
-    # held, keeping the solution that moves the tool furthest.
+    fraction = _fraction([0.0] * len(q), wanted.tolist(), low, high)
+    if fraction < 1.0 and _any_stuck(wanted.tolist(), low, high):
+        wanted, fraction, null = _without_held_joints(task_jacobian, task, posture_rad_s, wanted, fraction, null,
+                                                      np.array(low), np.array(high), config.dls_damping)
+    command = _bounded(wanted * fraction, null, previous_rad_s, low, high,
+                       config.joint_acceleration_limit_rad_s2 * dt_s)
+    drift_gain = config.drift_gain_per_s
+    motors = [_min(_max(_min(_max(drift_gain * (r - qi), -_MAX_DRIFT_RAD_S), _MAX_DRIFT_RAD_S) + c, lo), hi)
+              for r, qi, c, lo, hi in zip(_floats(reference_rad), q, command, low, high)]
+    return np.array(command), np.array(motors)
+
+
+def _max(a: float, b: float) -> float:
+    """``np.maximum(a, b)`` of two floats."""
+    return a if a >= b else b
+
+
+def _any_stuck(candidate: Sequence[float], low: Sequence[float], high: Sequence[float]) -> bool:
+    """Whether some joint is asked past a bound it has (almost) no room left under."""
+    return any((c > hi and hi < _STUCK_RAD_S) or (c < lo and lo > -_STUCK_RAD_S)
+               for c, lo, hi in zip(candidate, low, high))
+
+
+def _without_held_joints(
+    task_jacobian: NDArray[np.float64], task: NDArray[np.float64], posture_rad_s: NDArray[np.float64],
+    wanted: NDArray[np.float64], fraction: float, null: NDArray[np.float64],
+    low: NDArray[np.float64], high: NDArray[np.float64], damping: float,
+) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
+    """``(wanted, fraction, null)`` after taking held joints out of the task (the gift-wrap rule).
+
+    A joint held at a position limit (no room left the way it is asked to go) would
+    scale the whole motion to nothing: take it out of the task and solve again with
+    the others (saturation in the null space), joint by joint as more turn out to be
+    held, keeping the solution that moves the tool furthest."""
     held = np.zeros(len(wanted), dtype=bool)
     candidate = wanted
     for _ in range(_MAX_HELD_JOINTS):
@@ -240,7 +339,7 @@ def joint_velocity_command(
             break
         reduced = task_jacobian.copy()
         reduced[:, held] = 0.0
-        inverse_r, null_r = damped_inverse_and_null_space(reduced, config.dls_damping)
+        inverse_r, null_r = damped_inverse_and_null_space(reduced, damping)
         null_r[held, :] = 0.0     # a held joint is no free motion: it would move the tool
         null_r[:, held] = 0.0
         candidate = inverse_r @ task + null_r @ posture_rad_s
@@ -248,12 +347,7 @@ def joint_velocity_command(
         fraction_r = largest_fraction(0.0, candidate, low, high)
         if fraction_r > fraction:
             wanted, fraction, null = candidate, fraction_r, null_r
-    command = bounded_command(wanted * fraction, null, previous_rad_s, low, high,
-                              config.joint_acceleration_limit_rad_s2 * dt_s)
-    drift = _clip(config.drift_gain_per_s * (reference_rad - q_rad), -_MAX_DRIFT_RAD_S, _MAX_DRIFT_RAD_S)
-    return command, _clip(command + drift, low, high)
-
-
+    return wanted, fraction, null
 
 
 def bounded_command(
@@ -265,10 +359,17 @@ def bounded_command(
     ``max_change_rad_s`` (the task's part of the change first, the part in the null space
     ``null`` (n, n) after, ``limit_acceleration``), then clipped to ``low``/``high`` (n,),
     the braking bounds, which outrank the acceleration limit. Both arms' last step."""
+    return np.array(_bounded(wanted_rad_s, null, previous_rad_s, _floats(low), _floats(high), max_change_rad_s))
+
+
+def _bounded(wanted_rad_s: NDArray[np.float64], null: NDArray[np.float64], previous_rad_s: NDArray[np.float64],
+             low: Sequence[float], high: Sequence[float], max_change_rad_s: float) -> list[float]:
+    """``bounded_command`` with float bounds, as a list."""
     change = wanted_rad_s - previous_rad_s
-    redundant_change = null @ change
-    change = limit_acceleration(change - redundant_change, redundant_change, max_change_rad_s)
-    return _clip(previous_rad_s + change, low, high)
+    redundant = null @ change
+    task = (change - redundant).tolist()
+    step = _limit_acceleration(task, redundant.tolist(), max_change_rad_s)
+    return [_min(_max(p + c, lo), hi) for p, c, lo, hi in zip(_floats(previous_rad_s), step, low, high)]
 
 
 def twist_joint_velocities(

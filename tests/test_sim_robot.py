@@ -20,16 +20,13 @@ from teaming.sim.kinematics import (
     tool_jacobian,
     tool_pose,
 )
+from teaming.sim.heading import hand_heading_rad, heading_error_rad, heading_weight, wanted_heading_rad
 from teaming.sim.velocity_control import (
-    hand_heading_rad,
-    heading_error_rad,
-    heading_weight,
     joint_velocity_bounds,
     joint_velocity_command,
     largest_fraction,
     limit_acceleration,
     posture_velocity,
-    wanted_heading_rad,
 )
 from teaming.sim.world import ARM_DYNAMICS, SceneConfig, World
 

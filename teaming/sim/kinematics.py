@@ -24,7 +24,7 @@ from teaming.sim.herb_geometry import (
     WRIST_MIN_REACH_M,
     Side,
 )
-from teaming.sim.velocity_control import hand_heading_rad, heading_error_rad, heading_weight, wanted_heading_rad
+from teaming.sim.heading import hand_heading_rad, heading_error_rad, heading_weight, wanted_heading_rad
 
 
 class UnreachableTargetError(ValueError):

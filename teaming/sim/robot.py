@@ -2,7 +2,8 @@
 
 ``Herb`` loads ``urdf/herb.urdf`` into a client; its ``Arm``s read their state from
 PyBullet and drive the joints with ``teaming.sim.velocity_control`` (geometry in
-``teaming.sim.herb_geometry``, numpy kinematics in ``teaming.sim.kinematics``).
+``teaming.sim.herb_geometry``, numpy kinematics in ``teaming.sim.kinematics``, the stamp
+hand's heading in ``teaming.sim.heading``).
 """
 
 from __future__ import annotations
@@ -25,14 +26,11 @@ from teaming.sim.herb_geometry import (
     Side,
     arm_joint_names,
 )
+from teaming.sim.heading import hand_heading_rad, heading_error_rad, heading_weight, wanted_heading_rad
 from teaming.sim.kinematics import UnreachableTargetError, quaternion_z_axis, solve_tool_ik, stamp_hand_points, tool_pose
 from teaming.sim.velocity_control import (
-    hand_heading_rad,
-    heading_error_rad,
-    heading_weight,
     joint_velocity_command,
     posture_velocity,
-    wanted_heading_rad,
 )
 
 __all__ = ["Arm", "Herb", "RobotConfig", "UnreachableTargetError"]

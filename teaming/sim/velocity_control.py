@@ -1,5 +1,6 @@
 """HERB's arm velocity control in numpy: joint position, speed and acceleration limits,
-damped least squares with a null-space posture, the stamp hand's heading task.
+damped least squares with a null-space posture, and the row that holds the stamp hand's
+heading (``teaming.sim.heading`` says which heading).
 
 The gift-wrap arm (``joint_velocity_command``) and the teleoperation arm
 (``twist_joint_velocities``) share the limits, the solver and the acceleration rule;
@@ -22,14 +23,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from teaming.sim.herb_geometry import (
     POSTURE_JOINT_POSITIONS_RAD,
-    SHOULDER_POSITIONS_M,
     WAM_JOINT_LIMITS_RAD,
     RobotConfig,
     Side,
 )
 
-HEADING_FREE_X_M = 0.70     # the stamp tip is at x = 0.66 m at home, the boxes start at 0.84 m
-HEADING_RAMP_M = 0.12
 _MAX_HEADING_RATE_RAD_S = 1.0   # the hand turns toward its heading no faster than this
 _STUCK_RAD_S = 1e-3             # a joint whose velocity bound is below this is held at its limit
 _MAX_HELD_JOINTS = 3            # at most this many joints are taken out of the task at once
@@ -64,44 +62,6 @@ _POSTURE_FLOATS = {side: tuple(q.tolist()) for side, q in POSTURE_JOINT_POSITION
 def _max0(x: float) -> float:
     """``np.maximum(0.0, x)`` of one float."""
     return 0.0 if 0.0 >= x else x
-
-
-def hand_heading_rad(tool_rotation: NDArray[np.float64]) -> float:
-    """The horizontal direction (rad, world yaw from +x) the hand points in: the control
-    point frame's second column (its approach axis), which is horizontal while the tool
-    axis points down (the hand's z7 axis leans MARKER_TILT_RAD below it)."""
-    return math.atan2(tool_rotation[1, 1], tool_rotation[0, 1])
-
-
-def wanted_heading_rad(side: Side, tool_position_m: ArrayLike) -> float | None:
-    """The hand heading (rad) velocity control holds ``side``'s hand at with its control
-    point at ``tool_position_m`` (3,), or None where only the tool axis is held.
-
-    The right hand (the stamp) points away from its shoulder, horizontally: reaching out
-    over the row it meets each box from the robot's side of the table, its palm and
-    fingers behind the marker rather than over the neighbouring boxes (a heading left
-    free settles along the row, the hand 0.19 m over the next box's edge: a near miss
-    with a person tying that box). The idle left arm holds only the tool axis."""
-    if side != "right":
-        return None
-    shoulder_x, shoulder_y, _ = SHOULDER_POSITIONS_M["right"]
-    return math.atan2(float(tool_position_m[1]) - shoulder_y, float(tool_position_m[0]) - shoulder_x)
-
-
-def heading_weight(side: Side, tool_position_m: ArrayLike) -> float:
-    """How strongly (0..1) velocity control holds ``side``'s hand heading with its control
-    point at ``tool_position_m`` (3,): not at all on the left arm, nor on the right near
-    home (x up to HEADING_FREE_X_M, where the radial heading would swing fast and the
-    wrist is near J6's limit), fully from HEADING_FREE_X_M + HEADING_RAMP_M on (over the
-    table, short of the boxes), linearly between."""
-    if side != "right":
-        return 0.0
-    return min(max((float(tool_position_m[0]) - HEADING_FREE_X_M) / HEADING_RAMP_M, 0.0), 1.0)
-
-
-def heading_error_rad(wanted_rad: float, actual_rad: float) -> float:
-    """``wanted - actual`` wrapped to [-pi, pi)."""
-    return (wanted_rad - actual_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
 # --- velocity control --------------------------------------------------------------------------

@@ -34,7 +34,7 @@ from teaming.schedulers.registry import make as make_scheduler
 from teaming.seeds import trial_seed_sequence
 from teaming.sim.proximity import Proximity
 from teaming.sim.tracker import Tracker
-from teaming.sim.world import World
+from teaming.sim.world import World, world_for_trial
 from teaming.task import GiftWrapTask
 
 if TYPE_CHECKING:
@@ -279,14 +279,15 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
 
     Every random draw comes from seeds keyed by (study seed, participant,
     condition), so the result does not depend on which process runs it or when.
-    The caller owns ``parts.world`` and must close it.
+    The caller owns ``parts.world`` and must close it (which hands the PyBullet client back
+    for the process's next trial: ``teaming.sim.world.world_for_trial``).
     """
     config.tracker.validate_against(config.episode.control_hz)
     params = Population(config.human).sample(config.study.seed, participant)
     participant_rng, tracker_rng, scheduler_rng = (
         np.random.default_rng(s) for s in trial_seed_sequence(config.study.seed, participant, condition).spawn(3)
     )
-    world = World(config.scene, config.robot, gui=gui, control_hz=config.episode.control_hz)
+    world = world_for_trial(config.scene, config.robot, gui=gui, control_hz=config.episode.control_hz)
     try:
         tracker = Tracker(config.tracker, tracker_rng, control_hz=config.episode.control_hz)
         task = GiftWrapTask(world.box_top_centres, world.scene.box_size_m,

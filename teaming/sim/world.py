@@ -7,6 +7,7 @@ it one control period at a time. Frames and names: docs/interfaces.md.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import ctypes.util
 import functools
@@ -214,7 +215,8 @@ class World:
     steps of ``physics_dt_s``. The scene is checked (``check_scene``) before anything is
     built. Gravity is on; the table and boxes are static; HERB and the person collide with nothing (see Herb,
     HumanBody). ``gui=True`` opens PyBullet's viewer, or raises GuiUnavailableError.
-    Use as a context manager or call ``close()`` (idempotent).
+    Use as a context manager or call ``close()`` (idempotent). ``reset()`` puts it back
+    as it was built, for a new trial; ``world_for_trial`` reuses one per process.
     """
 
     def __init__(self, scene: SceneConfig, robot: RobotConfig = RobotConfig(), gui: bool = False,
@@ -222,6 +224,8 @@ class World:
         self.substeps = substeps_per_tick(scene.physics_hz, control_hz)
         check_scene(scene, robot, human)
         self.scene, self.gui = scene, gui
+        self.key = (scene, robot, human, float(control_hz))
+        self._pooled = False
         self.kinematic_arms = scene.arm_dynamics == "kinematic"
         self.physics_dt_s = 1.0 / scene.physics_hz
         self.control_dt_s = self.substeps * self.physics_dt_s
@@ -255,6 +259,19 @@ class World:
             self.box_ids.append(box)
         self.robot = Herb(client, robot, self.control_dt_s, kinematic=self.kinematic_arms)
         self.human = HumanBody(client, human)
+        self._built_state = pybullet.saveState(physicsClientId=client)
+
+    def reset(self) -> None:
+        """Back to the state it was built in, for a new trial: every body's positions and
+        velocities and the solver's contact and warm-start state (PyBullet's
+        ``restoreState`` of the state saved after building), both arms at home and held
+        (their velocity control's memory cleared), the person's hand at rest, the clock
+        at 0. A trial on a reset world logs the same as on a new one
+        (tests/test_world_reuse.py)."""
+        pybullet.restoreState(self._built_state, physicsClientId=self.client)
+        self.robot.reset_to_home()
+        self.human.set_hand_position(self.human.rest_hand_position)
+        self.time_s = 0.0
 
     def step_control_period(self) -> None:
         """Advance the world by one control period: kinematic arms move in one call and
@@ -267,7 +284,19 @@ class World:
         self.time_s += self.control_dt_s
 
     def close(self) -> None:
-        """Disconnect the PyBullet client; safe to call more than once."""
+        """Disconnect the PyBullet client (a world from ``world_for_trial`` is handed back to
+        the process's cache instead, connected); safe to call more than once."""
+        if not self._connected:
+            return
+        if self._pooled:
+            if self not in _IDLE_WORLDS:
+                while _IDLE_WORLDS:   # keep one idle world per process: the latest
+                    _IDLE_WORLDS.pop()._disconnect()
+                _IDLE_WORLDS.append(self)
+            return
+        self._disconnect()
+
+    def _disconnect(self) -> None:
         if self._connected:
             self._connected = False
             pybullet.disconnect(physicsClientId=self.client)
@@ -277,6 +306,44 @@ class World:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
+
+
+_IDLE_WORLDS: list[World] = []   # this process's world handed back by its last trial (at most one)
+
+
+def world_for_trial(scene: SceneConfig, robot: RobotConfig = RobotConfig(), gui: bool = False,
+                    human: HumanBodyConfig = HumanBodyConfig(), *, control_hz: float) -> World:
+    """A ``World(scene, robot, gui, human, control_hz=)`` for a new trial, reusing this
+    process's PyBullet client: the world the last trial handed back (``close()``), reset
+    (``World.reset``), if it was built for the same scene, robot, person and control
+    rate; else a new one (an idle world of another scene is disconnected). Its
+    ``close()`` hands it back rather than disconnecting; ``close_idle_worlds`` (also run
+    at exit) disconnects. GUI worlds are never reused."""
+    if gui:
+        return World(scene, robot, gui, human, control_hz=control_hz)
+    key = (scene, robot, human, float(control_hz))
+    while _IDLE_WORLDS:
+        world = _IDLE_WORLDS.pop()
+        if world.key == key:
+            world.reset()
+            return world
+        world._disconnect()
+    world = World(scene, robot, gui, human, control_hz=control_hz)
+    if not world._pooled:
+        world._pooled = True
+        _register_exit_once()
+    return world
+
+
+def close_idle_worlds() -> None:
+    """Disconnect the world this process keeps for its next trial, if any."""
+    while _IDLE_WORLDS:
+        _IDLE_WORLDS.pop()._disconnect()
+
+
+@functools.lru_cache(maxsize=1)
+def _register_exit_once() -> None:
+    atexit.register(close_idle_worlds)
 
 
 def _connect(gui: bool) -> int:

@@ -289,7 +289,7 @@ def test_user_mistakes_are_one_line_naming_file_key_value(tmp_path, text, messag
     ("[scene]\nphysics_hz = 240\n",
      "[scene] physics_hz = 240: expected a whole multiple of [episode] control_hz = 50.0"),
     ("[scene]\ncontrol_hz = 50\n", "[scene] control_hz = 50: unknown key"),  # the episode owns the rate
-    ("[scene]\nn_boxes = 6\n", "[scene] row_x_m = 0.9: box "),  # a box beyond the arm's or the person's reach
+    ("[scene]\nn_boxes = 6\n", "[scene] n_boxes = 6: box 5's stamp-down target"),  # a box beyond the arm's reach
 ], ids=["control-period-not-whole-steps", "tracker-faster-than-control", "physics-not-a-multiple", "scene-control-hz-is-no-key", "out-of-reach"])
 def test_checks_across_sections_fail_at_load(tmp_path, text, message):
     assert message in load_error(write(tmp_path, text))

@@ -8,12 +8,10 @@ it one control period at a time. Frames and names: docs/interfaces.md.
 from __future__ import annotations
 
 import atexit
-import ctypes
-import ctypes.util
+import dataclasses
 import functools
 import math
-import os
-import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
@@ -22,8 +20,9 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
-from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
+from teaming.sim.client import GuiUnavailableError, connect
 from teaming.sim.herb_geometry import POSTURE_JOINT_POSITIONS_RAD, RobotConfig
+from teaming.sim.human_body import HumanBody, HumanBodyConfig, reach_shortfall_m
 from teaming.sim.kinematics import UnreachableTargetError, solve_tool_ik, stamp_reach_shortfall_m
 from teaming.sim.robot import Herb
 
@@ -39,11 +38,16 @@ BOX_TOP_Z_M = TABLE_HEIGHT_M + BOX_SIZE_M[2]
 BOX_COLOURS = ((0.85, 0.2, 0.2, 1.0), (0.2, 0.65, 0.3, 1.0), (0.95, 0.95, 0.95, 1.0),
                (0.25, 0.4, 0.85, 1.0), (0.95, 0.75, 0.2, 1.0), (0.6, 0.3, 0.7, 1.0))
 GRAVITY_M_S2 = 9.81
+# Every stamp target must lie this far inside the stretched right arm's reach (with the hand
+# at its held heading): at full stretch the elbow (J4) is straight, the arm cannot move
+# along its length and velocity control can fold the elbow the wrong way. [prior] At
+# row_x_m = 1.14 the far box's transit sits 0.005 m inside the bound and the policy stopped
+# for good after three boxes (J4, J5 and J6 at their limits); at 1.12 (0.019 m inside) one
+# of four trials (participants 0-1, policy and plan) stalled the same way; at 1.10 (0.033 m)
+# all four finished. The default row sits 0.16 m inside, a six-box row 0.22 m apart 0.06 m.
+STAMP_REACH_MARGIN_M = 0.03
+_TARGET_NAMES = ("stamp-down", "above-box", "transit")
 ARM_DYNAMICS = ("kinematic", "dynamic")
-
-
-class GuiUnavailableError(RuntimeError):
-    """The PyBullet GUI cannot open here (no display); ``str(error)`` is one line to print."""
 
 
 @dataclass(frozen=True)
@@ -126,14 +130,32 @@ class SceneConfig:
                     f"{name}.{field} = {value!r}: the row of {self.n_boxes} boxes {self.box_spacing_m} m apart "
                     f"must stand on the table ({centre - half_table:.3g} to {centre + half_table:.3g} m), "
                     f"but reaches {abs(value - centre) + half_box - half_table:.3g} m past its edge")
-        for k in range(self.n_boxes):
-            for target in (self.transit(k), self.above_box(k), self.stamp_down(k)):
-                shortfall = stamp_reach_shortfall_m(target)
-                if shortfall > 0:
-                    raise ValueError(
-                        f"{name}.row_x_m = {self.row_x_m!r}: box {k} at (x, y) = ({target[0]:.3g}, "
-                        f"{target[1]:.3g}) m (row_y_m = {self.row_y_m}, box_spacing_m = {self.box_spacing_m}, "
-                        f"n_boxes = {self.n_boxes}) is {shortfall:.3g} m beyond the right arm's reach")
+        fault = _reach_fault(self)
+        if fault is not None:
+            k, j, target, beyond_m = fault
+            key = self.blame_for(lambda scene: _reach_fault(scene) is None, j)
+            raise ValueError(
+                f"{name}.{key} = {getattr(self, key)!r}: box {k}'s {_TARGET_NAMES[j]} target "
+                f"{np.round(target, 3).tolist()} is {beyond_m:.3g} m beyond the right arm's reach "
+                f"(kept {STAMP_REACH_MARGIN_M} m short of the stretched arm); expected a value of {key} at which the arm "
+                f"reaches every box (the default {getattr(SceneConfig, key)!r} does)")
+
+    def blame_for(self, works: Callable[[SceneConfig], bool], target_kind: int) -> str:
+        """The setting a failed reach check of a ``target_kind`` target (0 stamp-down,
+        1 above-box, 2 transit) is blamed on: the first of the target's own height, then
+        ``row_x_m``, ``row_y_m``, ``box_spacing_m`` and ``n_boxes``, that is not at its
+        default and whose default would make ``works(scene)`` true; else the first not at
+        its default (``row_x_m`` if all are)."""
+        keys = (("above_box_m",) if target_kind == 1 else ("transit_height_m",) if target_kind == 2 else ()) + (
+            "row_x_m", "row_y_m", "box_spacing_m", "n_boxes")
+        changed = [key for key in keys if getattr(self, key) != getattr(SceneConfig, key)]
+        for key in changed:
+            try:
+                if works(dataclasses.replace(self, **{key: getattr(SceneConfig, key)})):
+                    return key
+            except ValueError:
+                continue
+        return changed[0] if changed else "row_x_m"
 
     def box_centre_y_m(self, k: int) -> float:
         """The y (m) of box ``k``'s centre."""
@@ -183,14 +205,38 @@ def stamp_joint_positions(scene: SceneConfig, joint_limit_margin_rad: float = 0.
             try:
                 seed = solve_tool_ik("right", target, seed, margin_rad=joint_limit_margin_rad)
             except UnreachableTargetError as error:
+                key = scene.blame_for(functools.partial(_stamp_targets_reachable, margin_rad=joint_limit_margin_rad),
+                                      2 - j)
                 raise ValueError(
-                    f"SceneConfig.row_x_m = {scene.row_x_m!r}: box {k}'s "
+                    f"SceneConfig.{key} = {getattr(scene, key)!r}: box {k}'s "
                     f"{('transit', 'above-box', 'stamp-down')[j]} target {np.round(target, 3).tolist()} "
-                    f"(row_y_m = {scene.row_y_m}, box_spacing_m = {scene.box_spacing_m}, "
-                    f"n_boxes = {scene.n_boxes}) is out of the right arm's reach: {error}") from None
+                    f"(row_x_m = {scene.row_x_m}, row_y_m = {scene.row_y_m}, box_spacing_m = {scene.box_spacing_m}, "
+                    f"n_boxes = {scene.n_boxes}) is out of the right arm's reach with the stamp down at its "
+                    f"held heading; expected a box the arm reaches: {error}") from None
             solutions[k, j] = seed
     solutions.setflags(write=False)
     return solutions
+
+
+def _stamp_targets_reachable(scene: SceneConfig, margin_rad: float) -> bool:
+    """Whether ``stamp_joint_positions`` finds joint positions for every stamp target of ``scene``."""
+    try:
+        stamp_joint_positions(scene, margin_rad)
+    except ValueError:
+        return False
+    return True
+
+
+def _reach_fault(scene: SceneConfig) -> tuple[int, int, NDArray[np.float64], float] | None:
+    """The first box target (``(box, kind, target (3,), m beyond)``, kind 0 stamp-down, 1
+    above-box, 2 transit) lying less than STAMP_REACH_MARGIN_M inside the right arm's
+    closed-form reach (``stamp_reach_shortfall_m``), or None."""
+    for k in range(scene.n_boxes):
+        for j, target in enumerate((scene.stamp_down(k), scene.above_box(k), scene.transit(k))):
+            beyond_m = stamp_reach_shortfall_m(target) + STAMP_REACH_MARGIN_M
+            if beyond_m > 0:
+                return k, j, target, beyond_m
+    return None
 
 
 def check_scene(scene: SceneConfig, robot: RobotConfig, human: HumanBodyConfig) -> None:
@@ -200,7 +246,9 @@ def check_scene(scene: SceneConfig, robot: RobotConfig, human: HumanBodyConfig) 
     for k, top in enumerate(scene.box_top_centres()):
         shortfall = reach_shortfall_m(human, top)
         if shortfall > 0:
-            raise ValueError(f"SceneConfig.row_x_m = {scene.row_x_m!r}: box {k}'s top centre "
+            key = scene.blame_for(lambda other: all(reach_shortfall_m(human, box) <= 0
+                                                    for box in other.box_top_centres()), 0)
+            raise ValueError(f"SceneConfig.{key} = {getattr(scene, key)!r}: box {k}'s top centre "
                              f"{np.round(top, 3).tolist()} is {shortfall:.3g} m beyond the person's reach "
                              f"(HumanBodyConfig.max_lean_rad = {human.max_lean_rad})")
     stamp_joint_positions(scene, robot.joint_limit_margin_rad)
@@ -230,7 +278,7 @@ class World:
         self.physics_dt_s = 1.0 / scene.physics_hz
         self.control_dt_s = self.substeps * self.physics_dt_s
         self.time_s = 0.0
-        self.client = _connect(gui)
+        self.client = connect(gui)
         self._connected = True
         try:
             self._build(robot, human)
@@ -308,6 +356,9 @@ class World:
         self.close()
 
 
+__all__ = ["GuiUnavailableError", "SceneConfig", "World", "check_scene", "close_idle_worlds",
+           "stamp_joint_positions", "substeps_per_tick", "world_for_trial"]
+
 _IDLE_WORLDS: list[World] = []   # this process's world handed back by its last trial (at most one)
 
 
@@ -344,38 +395,3 @@ def close_idle_worlds() -> None:
 @functools.lru_cache(maxsize=1)
 def _register_exit_once() -> None:
     atexit.register(close_idle_worlds)
-
-
-def _connect(gui: bool) -> int:
-    """A new PyBullet client id: DIRECT, or the GUI if a display can be opened."""
-    if not gui:
-        return pybullet.connect(pybullet.DIRECT)
-    problem = _display_problem()
-    if problem is not None:
-        raise GuiUnavailableError(f"cannot open the PyBullet GUI: {problem}; run without the GUI")
-    client = pybullet.connect(pybullet.GUI)
-    if client < 0:
-        raise GuiUnavailableError("cannot open the PyBullet GUI: pybullet.connect(GUI) failed "
-                                  "(is another GUI window open?); run without the GUI")
-    return client
-
-
-def _display_problem() -> str | None:
-    """Why a GUI window cannot open here, or None. On Linux PyBullet's GUI needs an X
-    display and exits the whole process without one, so open one first to find out."""
-    if not sys.platform.startswith("linux"):
-        return None
-    if not os.environ.get("DISPLAY"):
-        return "no X display (DISPLAY is not set)"
-    library = ctypes.util.find_library("X11")
-    if library is None:
-        return "no X11 library (libX11) found"
-    x11 = ctypes.cdll.LoadLibrary(library)
-    x11.XOpenDisplay.restype = ctypes.c_void_p
-    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    display = x11.XOpenDisplay(None)
-    if not display:
-        return f"cannot connect to X display {os.environ['DISPLAY']!r}"
-    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
-    x11.XCloseDisplay(display)
-    return None

@@ -30,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from teaming.study import import_pybullet_quietly  # noqa: E402
+from teaming.sim.quiet_import import import_pybullet_quietly  # noqa: E402
 
 import_pybullet_quietly()
 

@@ -49,7 +49,7 @@ def test_the_command_line_exits_2_with_one_line_naming_the_key(tmp_path, line, k
     result = subprocess.run([sys.executable, "-m", "teaming.run", str(config), "--out", str(tmp_path / "out")],
                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert result.returncode == 2
-    lines = [text for text in result.stderr.splitlines() if text.strip() and not text.startswith("pybullet build")]
+    lines = [text for text in result.stderr.splitlines() if text.strip()]
     assert len(lines) == 1, result.stderr
     assert f"[scene] {line}: box " in lines[0] and f"expected a value of {key}" in lines[0]
     assert not (tmp_path / "out").exists()

@@ -61,12 +61,12 @@ def _has_arm_dynamics() -> bool:
 def reference_fingerprints(*, drop_arm_dynamics: bool = False) -> dict[str, dict[str, Any]]:
     """Run every reference trial and fingerprint its log: ``{"<scenario>/<participant>-<condition>": ...}``."""
     from teaming.config import experiment_from_dict
-    from teaming.scenarios import trial_function
+    from teaming.scenarios import scenario
 
     out: dict[str, dict[str, Any]] = {}
     for data in (GIFT_WRAP, TELEOP):
         config = experiment_from_dict(_overrides(data, drop_arm_dynamics=drop_arm_dynamics))
-        trial_fn = trial_function(config.study.scenario)
+        trial_fn = scenario(config.study.scenario).trial_function()
         for participant in range(config.study.participants):
             for condition in config.study.conditions:
                 result = trial_fn(config, participant, condition)

@@ -45,7 +45,7 @@ def rows(world: World) -> list[tuple[str, Callable[[], object], int]]:
 
     return [
         ("physics step, full scene (stepSimulation)", lambda: pybullet.stepSimulation(physicsClientId=client), 500),
-        (f"control period ({world.substeps} physics steps)", world.step_control_period, 100),
+        (_control_period_name(world), world.step_control_period, 100),
         ("right.command_tool_velocity", command, 500),
         ("right.tool_position + tool_velocity", lambda: (right.tool_position(), right.tool_velocity()), 1000),
         ("human.set_hand_position", lambda: human.set_hand_position(next(sweep)), 1000),
@@ -54,6 +54,13 @@ def rows(world: World) -> list[tuple[str, Callable[[], object], int]]:
         ("proximity.update + hand_to_end_effectors + min_clearance", proximity_tick, 1000),
         ("human.set_hand_position + the same, hand reaching to the stamp", reach_and_measure, 1000),
     ]
+
+
+def _control_period_name(world: World) -> str:
+    """The row name of one ``step_control_period``: kinematic arms run no physics step."""
+    if world.kinematic_arms:
+        return "control period (kinematic arms: one joint-state call, no physics step)"
+    return f"control period ({world.substeps} physics steps)"
 
 
 def main() -> None:
@@ -73,7 +80,7 @@ def main() -> None:
     print(f"{'measurement':<{width}}  {'median us/call':>14}  {'calls/s':>10}")
     for name, us in results:
         print(f"{name:<{width}}  {us:>14.1f}  {1e6 / us:>10.0f}")
-    control = dict(results)[f"control period ({world.substeps} physics steps)"]
+    control = dict(results)[_control_period_name(world)]
     print(f"simulated time per wall time, bare scene: {world.control_dt_s * 1e6 / control:.1f}x real time")
     print(machine(numpy=np.__version__, pybullet=str(pybullet.getAPIVersion())))
 

@@ -39,7 +39,7 @@ from teaming.schema import Range, check_fields, param
 from teaming.seeds import trial_seed_sequence
 from teaming.sim.proximity import EXACT_WITHIN_M, Proximity
 from teaming.sim.tracker import Tracker
-from teaming.sim.world import World
+from teaming.sim.world import World, world_for_trial
 from teaming.task import GiftWrapTask
 
 if TYPE_CHECKING:
@@ -87,18 +87,6 @@ class TrialResult:
     log: pd.DataFrame
     sim_steps: int
     info: dict[str, Any] = field(default_factory=dict)
-
-
-def substeps_per_tick(physics_hz: float, control_hz: float) -> int:
-    """Physics steps per control tick; ValueError unless ``physics_hz / control_hz`` is whole."""
-    ratio = physics_hz / control_hz
-    n = int(round(ratio))
-    if n < 1 or abs(ratio - n) > 1e-9:
-        raise ValueError(
-            f"EpisodeConfig.control_hz = {control_hz!r}: the control period must be a whole number "
-            f"of physics steps, but physics_hz / control_hz = {physics_hz!r} / {control_hz!r} = {ratio:.4g}"
-        )
-    return n
 
 
 def task_view(world: World, task: GiftWrapTask, control_dt_s: float) -> TaskView:
@@ -174,7 +162,7 @@ class Trial:
         self.task, self.proximity = task, proximity
         self.episode, self.metrics_config = episode, metrics_config
         self.dt_s = 1.0 / episode.control_hz
-        self.substeps = substeps_per_tick(world.scene.physics_hz, episode.control_hz)
+        self.substeps = world.substeps
         self.max_ticks = int(math.ceil(episode.time_limit_s / self.dt_s - 1e-9))
         self.log = EpisodeLog(task.n_boxes)
         self.view = task_view(world, task, self.dt_s)
@@ -311,15 +299,15 @@ def build_trial(config: ExperimentConfig, participant: int, condition: str,
 
     Every random draw comes from seeds keyed by (study seed, participant,
     condition), so the result does not depend on which process runs it or when.
-    The caller owns ``parts.world`` and must close it.
+    The caller owns ``parts.world`` and must close it (which hands the PyBullet client back
+    for the process's next trial: ``teaming.sim.world.world_for_trial``).
     """
     config.tracker.validate_against(config.episode.control_hz)
-    substeps_per_tick(config.scene.physics_hz, config.episode.control_hz)
     params = Population(config.human).sample(config.study.seed, participant)
     participant_rng, tracker_rng, scheduler_rng = (
         np.random.default_rng(s) for s in trial_seed_sequence(config.study.seed, participant, condition).spawn(3)
     )
-    world = World(config.scene, config.robot, gui=gui)
+    world = world_for_trial(config.scene, config.robot, gui=gui, control_hz=config.episode.control_hz)
     try:
         tracker = Tracker(config.tracker, tracker_rng, control_hz=config.episode.control_hz)
         task = GiftWrapTask(world.box_top_centres, world.scene.box_size_m,

@@ -31,7 +31,7 @@ FCL_SLACK_M = 1e-9
 
 @pytest.fixture(scope="module")
 def lab():
-    with World(SceneConfig()) as world:
+    with World(SceneConfig(), control_hz=50.0) as world:
         exact = Proximity.from_world(world, exact_within_m=math.inf)
         bounded = Proximity.from_world(world)
         plain = Proximity(world.client, world.human.body_id, list(world.human.hand_link_indices),

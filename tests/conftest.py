@@ -45,7 +45,8 @@ def _installed_copy_problem() -> str | None:
         return "teaming is imported from the checkout but not installed: pip install \".[test]\""
     for install in installs:
         direct = json.loads(install.read_text("direct_url.json") or "{}")
-        if direct.get("dir_info", {}).get("editable"):
+        editable_files = any("__editable__" in str(f) for f in (install.files or ()))
+        if direct.get("dir_info", {}).get("editable") or editable_files:
             return None  # an editable install is the checkout, on purpose
     return ("teaming is imported from the checkout, not the installed package; run the tests as "
             "python -P -m pytest")

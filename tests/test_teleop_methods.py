@@ -8,10 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from teaming.teleop import AssistConfig, OperatorConfig, TeleopConfig, make, run_teleop_trial, teleop_conditions
+from teaming.teleop import TASKS, AssistConfig, OperatorConfig, TeleopConfig, available, make, run_teleop_trial, teleop_task
 from teaming.teleop.methods import MethodObservation, TeleopTask
 from teaming.teleop.pose import PoseTargets, yaw_rotation
-from teaming.teleop.scene import TELEOP_SCENARIOS, TeleopScene
+from teaming.teleop.scene import TeleopScene
+
+TELEOP_SCENARIOS = tuple(TASKS)
 
 METHODS = ("autonomy", "blend", "direct", "policy")
 
@@ -25,13 +27,12 @@ def _row_targets(x: float = 1.0) -> PoseTargets:
 
 
 def test_conditions_are_the_four_methods() -> None:
-    for scenario in TELEOP_SCENARIOS:
-        assert teleop_conditions(scenario) == METHODS
+    assert tuple(available()) == METHODS
 
 
 @pytest.mark.parametrize("scenario", TELEOP_SCENARIOS)
 def test_every_method_returns_a_finite_twist_every_tick(scenario: str) -> None:
-    scene = TeleopScene(TeleopConfig(), scenario)
+    scene = TeleopScene(TeleopConfig(), teleop_task(scenario))
     try:
         layout = scene.new_layout(np.random.default_rng(1))
         rng = np.random.default_rng(2)

@@ -8,10 +8,11 @@ Experiment", built on the inference core (``teaming.inference``) and HERB's arm
 from teaming.teleop.methods import AssistConfig, available, make, register
 from teaming.teleop.metrics import TELEOP_METRIC_NAMES
 from teaming.teleop.operator import OperatorConfig, OperatorParams, sample_operator
-from teaming.teleop.scene import TELEOP_SCENARIOS, TeleopConfig
-from teaming.teleop.trial import run_teleop_trial, teleop_conditions
+from teaming.teleop.scene import TeleopConfig
+from teaming.teleop.tasks import TASKS, teleop_task
+from teaming.teleop.trial import run_teleop_trial
 
 __all__ = [
-    "TELEOP_METRIC_NAMES", "TELEOP_SCENARIOS", "AssistConfig", "OperatorConfig", "OperatorParams",
-    "TeleopConfig", "available", "make", "register", "run_teleop_trial", "sample_operator", "teleop_conditions",
+    "TASKS", "TELEOP_METRIC_NAMES", "AssistConfig", "OperatorConfig", "OperatorParams",
+    "TeleopConfig", "available", "make", "register", "run_teleop_trial", "sample_operator", "teleop_task",
 ]

@@ -17,10 +17,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 import math
-from typing import Literal
+from typing import Any
 
 import numpy as np
-import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
@@ -36,8 +35,8 @@ from teaming.sim.velocity_control import (
 from teaming.sim.world import TABLE_CENTRE_XY_M, TABLE_HEIGHT_M
 from teaming.teleop.pose import PoseTargets, yaw_rotation
 
-Scenario = Literal["teleop_grasping", "teleop_feeding"]
-TELEOP_SCENARIOS: tuple[str, ...] = ("teleop_grasping", "teleop_feeding")
+import pybullet  # noqa: E402, I001 (after teaming.sim, which imports it without its build-time banner)
+
 SIDE = "right"
 OBJECT_NAMES = ("canteen", "block", "glass")
 # (shape, radius or half width m, height m): a canteen, a block, a glass.
@@ -154,10 +153,6 @@ class TeleopConfig:
     def control_dt_s(self) -> float:
         """One control period, s."""
         return 1.0 / self.control_hz
-
-    def repetitions(self, scenario: str) -> int:
-        """Episodes per participant and method in ``scenario``."""
-        return self.repetitions_grasping if scenario == "teleop_grasping" else self.repetitions_feeding
 
 
 @dataclass(frozen=True)
@@ -281,14 +276,15 @@ class TwistArm:
 
 
 class TeleopScene:
-    """The PyBullet world of one scenario (table, HERB, objects or plate) and its ``TwistArm``.
+    """The PyBullet world of one task (table, HERB, the task's objects or plate) and its ``TwistArm``.
+
+    ``task`` is a ``teaming.teleop.tasks.TeleopTaskRecord``: its tool point and start pose, and how
+    it places its bodies (``add_static_body``).
 
     ``client`` is the DIRECT client id; ``close()`` disconnects it (idempotent)."""
 
-    def __init__(self, config: TeleopConfig, scenario: str) -> None:
-        if scenario not in TELEOP_SCENARIOS:
-            raise ValueError(f"scenario = {scenario!r}: expected one of {TELEOP_SCENARIOS}")
-        self.config, self.scenario = config, scenario
+    def __init__(self, config: TeleopConfig, task: Any) -> None:
+        self.config, self.task = config, task
         self.client = pybullet.connect(pybullet.DIRECT)
         self._connected = True
         self.body_ids: list[int] = []
@@ -296,9 +292,8 @@ class TeleopScene:
             pybullet.loadURDF(str(urdf_path("table.urdf")), [*TABLE_CENTRE_XY_M, 0.0], useFixedBase=True,
                               physicsClientId=self.client)
             self.herb = Herb(self.client)
-            grasping = scenario == "teleop_grasping"
-            self.arm = TwistArm(config, GRASP_POINT_IN_PLATE_M if grasping else FORK_TIP_IN_PLATE_M,
-                                GRASP_START_RAD if grasping else FEED_START_RAD, self.client, self.herb)
+            self.arm = TwistArm(config, task.tool_point_in_plate_m, task.start_joint_positions_rad,
+                                self.client, self.herb)
             self.start_rotation = self.arm.rotation.copy()
         except BaseException:
             self.close()
@@ -310,20 +305,11 @@ class TeleopScene:
         for body in self.body_ids:
             pybullet.removeBody(body, physicsClientId=self.client)
         self.body_ids = []
-        if self.scenario == "teleop_grasping":
-            layout = grasp_layout(self.config, self.start_rotation, rng)
-            for name, centre in zip(layout.goal_names, layout.goal_centres_m):
-                shape, size, height = OBJECT_SHAPES[name]
-                self.body_ids.append(self._static_body(shape, size, height, centre))
-        else:
-            layout = feed_layout(self.config, rng)
-            x0, y0 = self.config.plate_centre_xy_m
-            self.body_ids.append(self._static_body("cylinder", 0.11, 0.01, np.array([x0, y0, TABLE_HEIGHT_M + 0.005])))
-            for bite in layout.goal_centres_m:
-                self.body_ids.append(self._static_body("box", 0.008, 0.016, bite))
-        return layout
+        return self.task.place(self, rng)
 
-    def _static_body(self, shape: str, size_m: float, height_m: float, centre: NDArray[np.float64]) -> int:
+    def add_static_body(self, shape: str, size_m: float, height_m: float, centre: NDArray[np.float64]) -> int:
+        """Place a fixed ``"cylinder"`` (radius ``size_m``) or ``"box"`` (half-width ``size_m``) of
+        ``height_m`` centred at ``centre``; removed at the next layout. Its body id."""
         c = self.client
         if shape == "cylinder":
             visual = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=size_m, length=height_m, physicsClientId=c)
@@ -332,7 +318,9 @@ class TeleopScene:
             half = [size_m, size_m, height_m / 2]
             visual = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=c)
             collision = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=c)
-        return pybullet.createMultiBody(0.0, collision, visual, centre.tolist(), physicsClientId=c)
+        body = pybullet.createMultiBody(0.0, collision, visual, centre.tolist(), physicsClientId=c)
+        self.body_ids.append(body)
+        return body
 
     def close(self) -> None:
         """Disconnect the PyBullet client; safe to call more than once."""

@@ -21,52 +21,18 @@ from scipy.spatial.transform import Rotation
 from teaming.episode import TrialResult
 from teaming.seeds import participant_seed_sequence, trial_seed_sequence
 from teaming.teleop import methods as registry
-from teaming.teleop.interface import ModalJoystick, OperatorAction, TranslationJoystick
 from teaming.teleop.methods import MethodObservation, TeleopTask
-from teaming.teleop.metrics import (EVENT_MISS, EVENT_NONE, EVENT_SUCCESS, EVENT_WRONG_GOAL, episode_metrics,
-                                    trial_metrics)
+from teaming.teleop.metrics import episode_metrics, trial_metrics
 from teaming.teleop.operator import OperatorView, SimulatedOperator, sample_operator
 from teaming.teleop.pose import pose_distances
-from teaming.teleop.scene import TELEOP_SCENARIOS, Layout, TeleopConfig, TeleopScene
+from teaming.teleop.scene import Layout, TeleopConfig, TeleopScene
+from teaming.teleop.tasks import teleop_task
 
 
-def teleop_conditions(scenario: str) -> tuple[str, ...]:
-    """The method names a teleoperation scenario accepts (all registered ones)."""
-    if scenario not in TELEOP_SCENARIOS:
-        raise ValueError(f"scenario = {scenario!r}: expected one of {TELEOP_SCENARIOS}")
-    return registry.available()
-
-
-def outcome(config: TeleopConfig, scenario: str, layout: Layout, goal: int,
-            position_m: NDArray[np.float64], rotation: NDArray[np.float64]) -> int:
-    """The event code of closing the hand / acquiring at this pose, against the true goals."""
-    if scenario == "teleop_grasping":
-        distances, angles = pose_distances(position_m, rotation, layout.targets)
-        held = ((distances <= config.grasp_translation_tolerance_m)
-                & (angles <= config.grasp_rotation_tolerance_rad) & layout.targets.mask).any(axis=1)
-        if held[goal]:
-            return EVENT_SUCCESS
-        return EVENT_WRONG_GOAL if held.any() else EVENT_MISS
-    # Feeding: the fork goes straight down from here and spears the bite under its tip.
-    tilt = float(np.arccos(np.clip(-rotation[2, 2], -1.0, 1.0)))
-    horizontal = np.linalg.norm(layout.goal_centres_m[:, :2] - position_m[:2], axis=1)
-    nearest = int(horizontal.argmin())
-    if tilt > config.spear_tilt_tolerance_rad or horizontal[nearest] > config.spear_radius_m:
-        return EVENT_MISS
-    return EVENT_SUCCESS if nearest == goal else EVENT_WRONG_GOAL
-
-
-def _device(config: TeleopConfig, scenario: str) -> Any:
-    if scenario == "teleop_grasping":
-        return TranslationJoystick(config.max_linear_speed_mps, config.max_angular_speed_rad_s, config.control_dt_s)
-    return ModalJoystick(config.max_linear_speed_mps, config.max_angular_speed_rad_s, config.mode_switch_time_s,
-                         config.acquire_hold_s, config.control_dt_s)
-
-
-def run_episode(scene: TeleopScene, layout: Layout, method: Any, params: Any, goal: int,
-                rng: np.random.Generator, repetition: int) -> pd.DataFrame:
+def run_teleop_episode(scene: TeleopScene, layout: Layout, method: Any, params: Any, goal: int,
+                       rng: np.random.Generator, repetition: int) -> pd.DataFrame:
     """One episode from the start pose until a close / acquire or the time limit; its log."""
-    config, scenario = scene.config, scene.scenario
+    config, task = scene.config, scene.task
     dt = config.control_dt_s
     operator_rng, method_rng = (np.random.default_rng(s) for s in rng.bit_generator.seed_seq.spawn(2))
     method.reset(TeleopTask(layout.robot_targets, dt, config.max_linear_speed_mps * dt,
@@ -75,11 +41,11 @@ def run_episode(scene: TeleopScene, layout: Layout, method: Any, params: Any, go
     if not method.uses_input:
         goal = method.choose(arm.position_m, arm.rotation)   # the robot selects (the paper's autonomy)
         method.goal = goal
-    device = _device(config, scenario)
+    device = task.device(config)
     device.reset()
     speeds = device.speeds()
     operator = SimulatedOperator(params, layout.targets, goal, speeds, device.modes,
-                                 "close" if scenario == "teleop_grasping" else "hold", dt, operator_rng,
+                                 task.finish, dt, operator_rng,
                                  input_counts=method.uses_input)
     max_ticks = int(round(config.time_limit_s / dt))
     n_goals = layout.targets.n_goals
@@ -118,7 +84,7 @@ def run_episode(scene: TeleopScene, layout: Layout, method: Any, params: Any, go
         user_log[n], robot_log[n], belief_log[n] = tick.twist, command.twist, command.belief
         rotations[n], modes[n], switched[n] = rotation, tick.mode, tick.switched
         if command.trigger:
-            events[n] = outcome(config, scenario, layout, goal, position, rotation)
+            events[n] = task.outcome(config, layout, goal, position, rotation)
             break
         arm.command(command.twist)
     ticks = n + 1
@@ -144,23 +110,22 @@ def run_teleop_trial(config: Any, participant: int, condition: str) -> TrialResu
     """Participant ``participant`` under method ``condition``: ``repetitions`` episodes;
     metrics are their means (success as a rate, plus ``n_success``)."""
     scenario = config.study.scenario
-    if scenario not in TELEOP_SCENARIOS:
-        raise ValueError(f"study.scenario = {scenario!r}: expected one of {TELEOP_SCENARIOS}")
+    task = teleop_task(scenario)
     teleop: TeleopConfig = config.teleop
     seed = config.study.seed
-    repetitions = teleop.repetitions(scenario)
+    repetitions = task.repetitions(teleop)
     params = sample_operator(config.operator, seed, participant)
     layout_seeds = participant_seed_sequence(seed, participant).spawn(1 + repetitions)[1:]
     episode_seeds = trial_seed_sequence(seed, participant, condition).spawn(repetitions)
     method = registry.make(condition, config.assist)
-    scene = TeleopScene(teleop, scenario)
+    scene = TeleopScene(teleop, task)
     try:
         frames, episodes = [], []
         for r in range(repetitions):
             layout_rng = np.random.default_rng(layout_seeds[r])
             layout = scene.new_layout(layout_rng)
             goal = int(layout_rng.integers(layout.targets.n_goals))
-            frame = run_episode(scene, layout, method, params, goal, np.random.default_rng(episode_seeds[r]), r)
+            frame = run_teleop_episode(scene, layout, method, params, goal, np.random.default_rng(episode_seeds[r]), r)
             episodes.append(episode_metrics(frame, teleop.control_dt_s))
             frames.append(frame)
     finally:

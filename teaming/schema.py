@@ -51,10 +51,10 @@ class Range:
     integer: bool = False
 
     def accepts(self, value: Any) -> bool:
-        """Whether ``value`` is a finite number (a whole one if ``integer``) in the range."""
+        """Whether ``value`` is a finite number (an ``int`` if ``integer``) in the range."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return False
-        if self.integer and not float(value).is_integer():
+        if self.integer and not isinstance(value, int):
             return False
         v = float(value)
         if not math.isfinite(v):

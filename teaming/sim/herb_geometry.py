@@ -17,6 +17,8 @@ from typing import Literal
 
 import numpy as np
 
+from teaming.schema import Range, check_fields, param
+
 Side = Literal["right", "left"]
 SIDES: tuple[Side, Side] = ("right", "left")
 
@@ -130,40 +132,21 @@ class RobotConfig:
     ``motor_max_torque_n_m``: the joint motors' force bound (high: they must track).
     """
 
-    joint_speed_limits_rad_s: tuple[float, ...] = HERB_JOINT_SPEED_LIMITS_RAD_S
-    joint_acceleration_limit_rad_s2: float = 2.0
-    max_tool_speed_mps: float = 0.5
-    dls_damping: float = 0.02
-    orientation_gain_per_s: float = 5.0
-    posture_gain_per_s: float = 0.3
-    joint_limit_margin_rad: float = 0.05
-    drift_gain_per_s: float = 5.0
-    motor_max_torque_n_m: float = 500.0
+    joint_speed_limits_rad_s: tuple[float, ...] = param(HERB_JOINT_SPEED_LIMITS_RAD_S, Range(0, math.inf, "rad/s", "a speed", open_low=True))
+    joint_acceleration_limit_rad_s2: float = param(2.0, Range(0, math.inf, "rad/s^2", "an acceleration", open_low=True))
+    max_tool_speed_mps: float = param(0.5, Range(0, math.inf, "m/s", "a speed", open_low=True))
+    dls_damping: float = param(0.02, Range(0, 1, what="a damping", open_low=True, open_high=True))
+    orientation_gain_per_s: float = param(5.0, Range(0, math.inf, "1/s", "a gain", open_low=True))
+    posture_gain_per_s: float = param(0.3, Range(0, math.inf, "1/s", "a gain"))
+    joint_limit_margin_rad: float = param(0.05, Range(0, 0.3, "rad", "a margin"))
+    drift_gain_per_s: float = param(5.0, Range(0, math.inf, "1/s", "a gain"))
+    motor_max_torque_n_m: float = param(500.0, Range(0, math.inf, "N m", "a torque", open_low=True))
 
     def __post_init__(self) -> None:
-        name = type(self).__name__
+        check_fields(self)
         speeds = tuple(self.joint_speed_limits_rad_s)
-        if len(speeds) != 7 or not all(np.isfinite(s) and s > 0 for s in speeds):
-            raise ValueError(f"{name}.joint_speed_limits_rad_s = {list(speeds)}: "
+        if len(speeds) != 7:
+            raise ValueError(f"{type(self).__name__}.joint_speed_limits_rad_s = {list(speeds)}: "
                              "expected 7 speeds > 0 rad/s (J1..J7)")
         object.__setattr__(self, "joint_speed_limits_rad_s", tuple(float(s) for s in speeds))
-        positive = {
-            "joint_acceleration_limit_rad_s2": "an acceleration > 0 rad/s^2",
-            "max_tool_speed_mps": "a speed > 0 m/s",
-            "orientation_gain_per_s": "a gain > 0 1/s",
-            "motor_max_torque_n_m": "a torque > 0 N m",
-        }
-        for field, expected in positive.items():
-            value = getattr(self, field)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name}.{field} = {value}: expected {expected}")
-        if not (np.isfinite(self.dls_damping) and 0 < self.dls_damping < 1):
-            raise ValueError(f"{name}.dls_damping = {self.dls_damping}: expected a damping in (0, 1)")
-        for field in ("posture_gain_per_s", "drift_gain_per_s"):
-            value = getattr(self, field)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name}.{field} = {value}: expected a gain >= 0 1/s")
-        if not (0 <= self.joint_limit_margin_rad <= 0.3):
-            raise ValueError(f"{name}.joint_limit_margin_rad = {self.joint_limit_margin_rad}: "
-                             "expected a margin in [0, 0.3] rad")
 

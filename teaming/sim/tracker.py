@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from teaming.schema import Range, check_fields, param
 
 TrackerState = Literal["tracked", "inferred", "lost"]
 TRACKER_STATES: tuple[TrackerState, ...] = ("tracked", "inferred", "lost")
@@ -27,53 +29,46 @@ TRACKER_STATES: tuple[TrackerState, ...] = ("tracked", "inferred", "lost")
 _SAMPLE_EPS = 1e-6
 """Tolerance (in samples) on comparisons of times with sample instants k / rate_hz."""
 
+MAX_TRACKER_HZ = 1000.0
+"""The fastest tracker (33x the paper's 30 Hz Kinect; never above the control rate, whose
+own bound is 1000 Hz): every sample is drawn and queued, so the rate sizes the work per tick."""
+MAX_TRACKER_DELAY_S = 60.0
+"""The longest latency, dropout burst or lost-after time (a minute; the paper's tracker: 33-100 ms
+latency, 0.1-1 s bursts): the queue of samples in flight holds ``rate_hz * latency_s`` of them."""
+_DELAY = Range(0, MAX_TRACKER_DELAY_S, "s", "a duration", open_low=True)
+_SPREAD_M = Range(0, math.inf, "m", "a length")
+
 
 @dataclass(frozen=True)
 class TrackerConfig:
     """How the hand tracker samples and corrupts the hand position ([tracker] in a study TOML)."""
 
-    rate_hz: float = 30.0
+    rate_hz: float = param(30.0, Range(0, MAX_TRACKER_HZ, "Hz", "a rate", open_low=True))
     """Sample rate; the paper's Kinect ran at 30 Hz."""
-    latency_s: float = 0.066
+    latency_s: float = param(0.066, Range(0, MAX_TRACKER_DELAY_S, "s", "a duration"))
     """Delay from taking a sample to the robot seeing it; FACTS.md prior 33-100 ms."""
-    noise_m: float = 0.015
+    noise_m: float = param(0.015, _SPREAD_M)
     """Per-axis SD of the white noise on each sample; FACTS.md prior 1-2 cm."""
-    bias_sd_m: float = 0.02
+    bias_sd_m: float = param(0.02, _SPREAD_M)
     """Stationary per-axis SD of the drifting bias; FACTS.md prior "a slow bias" (2 cm assumed)."""
-    bias_timescale_s: float = 5.0
+    bias_timescale_s: float = param(5.0, Range(0, math.inf, "s", "a duration", open_low=True))
     """Correlation time of the bias drift (Ornstein-Uhlenbeck); a prior: slow next to a 1 s reach."""
-    dropout_prob: float = 0.005
+    dropout_prob: float = param(0.005, Range(0, 1, what="a probability"))
     """Probability that a dropout burst starts at a sample; a prior. With the defaults the
     hand is in dropout about 8% of the time (see ``expected_dropout_fraction``)."""
-    dropout_min_s: float = 0.1
+    dropout_min_s: float = param(0.1, _DELAY)
     """Shortest dropout burst; FACTS.md prior: bursts of 0.1-1 s when the hand is occluded."""
-    dropout_max_s: float = 1.0
+    dropout_max_s: float = param(1.0, _DELAY)
     """Longest dropout burst (burst lengths are uniform between the two); FACTS.md prior."""
-    lost_after_s: float = 1.0
+    lost_after_s: float = param(1.0, _DELAY)
     """Time without a new sample after which the hand counts as lost; FACTS.md (authors' lab code)."""
 
     def __post_init__(self) -> None:
-        for field in fields(self):
-            value = getattr(self, field.name)
-            is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not (is_number and math.isfinite(value)):
-                raise ValueError(f"TrackerConfig.{field.name} = {value!r}: expected a finite number")
-        _require(self.rate_hz > 0, "rate_hz", self.rate_hz, "a rate > 0 Hz")
-        _require(self.latency_s >= 0, "latency_s", self.latency_s, "a duration >= 0 s")
-        _require(self.noise_m >= 0, "noise_m", self.noise_m, "a length >= 0 m")
-        _require(self.bias_sd_m >= 0, "bias_sd_m", self.bias_sd_m, "a length >= 0 m")
-        _require(
-            self.bias_timescale_s > 0, "bias_timescale_s", self.bias_timescale_s, "a duration > 0 s"
-        )
-        _require(
-            0 <= self.dropout_prob <= 1, "dropout_prob", self.dropout_prob, "a probability in [0, 1]"
-        )
-        _require(self.dropout_min_s > 0, "dropout_min_s", self.dropout_min_s, "a duration > 0 s")
+        check_fields(self)
         _require(
             self.dropout_max_s >= self.dropout_min_s, "dropout_max_s", self.dropout_max_s,
             f"a duration >= dropout_min_s = {self.dropout_min_s} s",
         )
-        _require(self.lost_after_s > 0, "lost_after_s", self.lost_after_s, "a duration > 0 s")
 
     def validate_against(self, control_hz: float) -> None:
         """Raise ValueError unless the tracker is no faster than the control loop that reads it."""

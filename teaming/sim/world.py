@@ -20,6 +20,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
+from teaming.schema import Range, check_fields, param
 from teaming.sim.client import GuiUnavailableError, connect
 from teaming.sim.colours import BOX_COLOURS
 from teaming.sim.herb_geometry import POSTURE_JOINT_POSITIONS_RAD, RobotConfig
@@ -47,6 +48,13 @@ GRAVITY_M_S2 = 9.81
 STAMP_REACH_MARGIN_M = 0.03
 _TARGET_NAMES = ("stamp-down", "above-box", "transit")
 ARM_DYNAMICS = ("kinematic", "dynamic")
+MAX_BOXES = 100
+"""Most boxes a scene may hold (the paper: four). Each box is a body, a belief entry and a
+goal of every prediction; the 1.85 m table fits at most eleven anyway, so a larger count is
+a typo, refused before anything is built."""
+MAX_PHYSICS_HZ = 10000.0
+"""The highest physics rate (40x the default 250 Hz): a dynamic-arm trial steps the physics
+``physics_hz * time_limit_s`` times, so a larger rate is a typo, not a request."""
 
 
 @dataclass(frozen=True)
@@ -81,34 +89,22 @@ class SceneConfig:
     that a control period is a whole number of physics steps (250 Hz: five per 50 Hz tick).
     """
 
-    n_boxes: int = 4
-    box_spacing_m: float = 0.30
-    row_x_m: float = 0.90
-    row_y_m: float = 0.0
-    above_box_m: float = 0.04
-    transit_height_m: float = 0.22
-    physics_hz: float = 250.0
+    n_boxes: int = param(4, Range(1, MAX_BOXES, "boxes", "a count", integer=True))
+    box_spacing_m: float = param(0.30, Range(0, math.inf, "m", "a length", open_low=True))
+    row_x_m: float = param(0.90, Range(unit="m", what="a position"))
+    row_y_m: float = param(0.0, Range(unit="m", what="a position"))
+    above_box_m: float = param(0.04, Range(0, math.inf, "m", "a height"))
+    transit_height_m: float = param(0.22, Range(0, math.inf, "m", "a height", open_low=True))
+    physics_hz: float = param(250.0, Range(0, MAX_PHYSICS_HZ, "Hz", "a rate", open_low=True))
     arm_dynamics: Literal["kinematic", "dynamic"] = "kinematic"
     box_size_m: ClassVar[tuple[float, float, float]] = BOX_SIZE_M
 
     def __post_init__(self) -> None:
+        check_fields(self)
         name = type(self).__name__
-        if isinstance(self.n_boxes, bool) or not isinstance(self.n_boxes, int) or self.n_boxes < 1:
-            raise ValueError(f"{name}.n_boxes = {self.n_boxes!r}: expected a whole number >= 1")
-        positive = {"box_spacing_m": "a length > 0 m", "transit_height_m": "a height > 0 m",
-                    "physics_hz": "a rate > 0 Hz"}
-        for field in (*positive, "row_x_m", "row_y_m", "above_box_m"):
-            value = getattr(self, field)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{name}.{field} = {value!r}: expected a finite number")
-        for field, expected in positive.items():
-            if getattr(self, field) <= 0:
-                raise ValueError(f"{name}.{field} = {getattr(self, field)!r}: expected {expected}")
         if self.arm_dynamics not in ARM_DYNAMICS:
             raise ValueError(f"{name}.arm_dynamics = {self.arm_dynamics!r}: expected one of "
                              + ", ".join(repr(mode) for mode in ARM_DYNAMICS))
-        if self.above_box_m < 0:
-            raise ValueError(f"{name}.above_box_m = {self.above_box_m!r}: expected a height >= 0 m")
         if self.transit_height_m <= self.above_box_m:
             raise ValueError(f"{name}.transit_height_m = {self.transit_height_m!r}: expected a height above "
                              f"above_box_m = {self.above_box_m} m (the robot descends from transit to above-box)")

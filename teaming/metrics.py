@@ -16,6 +16,7 @@ threshold count here is exact, and the minima are exact when under 0.30 m.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,6 +25,7 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from teaming.paper import COLLISION_THRESHOLD_M
+from teaming.schema import Range, check_fields, param
 
 METRIC_NAMES: tuple[str, ...] = (
     "min_distance_m",
@@ -47,28 +49,27 @@ PAPER_METRICS: tuple[str, ...] = METRIC_NAMES[:8]
 """The metrics the paper reports (``collided`` is its per-trial collision count)."""
 
 
+MAX_IDLE_BOUT_S = 3600.0
+"""The longest shortest-idle-bout: the longest trial ([episode] time_limit_s <= 3600 s); a
+longer one would score no idling at all, a typo."""
+_SPEED = Range(0, math.inf, "m/s", "a speed", open_low=True)
+
+
 @dataclass(frozen=True)
 class MetricsConfig:
     """Thresholds of the metrics ([metrics] section)."""
 
-    collision_threshold_m: float = COLLISION_THRESHOLD_M
+    collision_threshold_m: float = param(COLLISION_THRESHOLD_M, Range(0, math.inf, "m", "a length", open_low=True))
     """Hand-robot distance below which the paper counts a collision (8 cm)."""
-    idle_speed_mps: float = 0.03
+    idle_speed_mps: float = param(0.03, _SPEED)
     """A hand slower than this is still [prior: a still hand, well under tying motions]."""
-    min_idle_bout_s: float = 0.3
+    min_idle_bout_s: float = param(0.3, Range(0, MAX_IDLE_BOUT_S, "s", "a duration"))
     """Stillness shorter than this is not scored as idle (a video coder's resolution) [prior]."""
-    robot_idle_speed_mps: float = 0.01
+    robot_idle_speed_mps: float = param(0.01, _SPEED)
     """A tool slower than this is not moving (m/s)."""
 
     def __post_init__(self) -> None:
-        for name in ("collision_threshold_m", "idle_speed_mps", "robot_idle_speed_mps"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"MetricsConfig.{name} = {value!r}: expected a number > 0")
-        if not (np.isfinite(self.min_idle_bout_s) and self.min_idle_bout_s >= 0):
-            raise ValueError(
-                f"MetricsConfig.min_idle_bout_s = {self.min_idle_bout_s!r}: expected a duration >= 0 s"
-            )
+        check_fields(self)
 
 
 def bouts_at_least(flags: NDArray[np.bool_], min_ticks: int) -> NDArray[np.bool_]:

@@ -19,24 +19,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teaming.inference.restriction import gift_wrap_restriction
+from teaming.schema import Range, check_fields, param
+
+
+_LENGTH = Range(0, math.inf, "m", "a length", open_low=True)
 
 
 @dataclass(frozen=True)
 class TaskConfig:
     """Tolerances of the task rules ([task] section)."""
 
-    touch_tolerance_m: float = 0.006
+    touch_tolerance_m: float = param(0.006, _LENGTH)
     """How close to the box top the stamp tip must come to count as a stamp (m)."""
-    home_tolerance_m: float = 0.03
+    home_tolerance_m: float = param(0.03, _LENGTH)
     """How close to home the tool must be for the robot's work to be over (m)."""
-    working_height_m: float = 0.12
+    working_height_m: float = param(0.12, _LENGTH)
     """A tool this high or lower above a box top, over its footprint, is working on it (m)."""
 
     def __post_init__(self) -> None:
-        for name in ("touch_tolerance_m", "home_tolerance_m", "working_height_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"TaskConfig.{name} = {value!r}: expected a length > 0 m")
+        check_fields(self)
 
 
 class GiftWrapTask:

@@ -8,12 +8,15 @@ tick for a ``RobotCommand`` given an ``Observation``. The observation holds the
 
 from __future__ import annotations
 
+import math
 import abc
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+
+from teaming.schema import Range, check_fields, param
 
 
 class TrackedHandLike(Protocol):
@@ -98,43 +101,27 @@ class PredictorConfig:
     previous sample is the user input ``u``.
     """
 
-    linear_slope: float = 2.25
+    linear_slope: float = param(2.25, Range(0, math.inf, "1/m", "a slope", open_low=True))
     """L of the value function (per m)."""
-    switch_distance_m: float = 0.07
+    switch_distance_m: float = param(0.07, Range(0, math.inf, "m", "a length", open_low=True))
     """delta: distance at which the cost switches from constant to linear (m)."""
-    constant: float = 0.2
+    constant: float = param(0.2, Range(0, math.inf, "1/m", "a cost", open_low=True))
     """c of the value function (per m)."""
-    nominal_hand_speed_mps: float = 1.0
+    nominal_hand_speed_mps: float = param(1.0, Range(0, math.inf, "m/s", "a speed", open_low=True))
     """Hand speed that counts as a full step of the cost (FACTS.md: reach peak 0.5-1.3 m/s)."""
-    prediction_scale: float = 8.0
+    prediction_scale: float = param(8.0, Range(0, math.inf, what="a scale", open_low=True))
     """Inverse temperature of the MaxEnt user model: the maximum-likelihood value on 26
     held-out default participants working alone, seen through the default tracker
     (tools/calibrate_predictor.py; docs/calibration.md)."""
-    probability_cap: float = 0.99
+    probability_cap: float = param(0.99, Range(0, 1, what="a probability", open_low=True))
     """Cap on the top probability so the belief can recover (the authors used 0.99)."""
-    target_offset_m: tuple[float, float, float] = (0.04, 0.0, 0.03)
+    target_offset_m: tuple[float, float, float] = param((0.04, 0.0, 0.03), Range(unit="m", what="a length"))
     """Where a tying hand is, from a box's top centre (toward the person, up), m."""
     use_inferred: bool = False
     """Also learn from samples the tracker marks "inferred" (held through a dropout)."""
 
     def __post_init__(self) -> None:
-        for name in ("linear_slope", "constant", "nominal_hand_speed_mps", "prediction_scale"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"PredictorConfig.{name} = {value!r}: expected a number > 0")
-        if not (np.isfinite(self.switch_distance_m) and self.switch_distance_m > 0):
-            raise ValueError(
-                f"PredictorConfig.switch_distance_m = {self.switch_distance_m!r}: "
-                "expected a length > 0 m"
-            )
-        if not (0.0 < self.probability_cap <= 1.0):
-            raise ValueError(
-                f"PredictorConfig.probability_cap = {self.probability_cap!r}: expected a value in (0, 1]"
-            )
-        if len(self.target_offset_m) != 3 or not all(np.isfinite(self.target_offset_m)):
-            raise ValueError(
-                f"PredictorConfig.target_offset_m = {self.target_offset_m!r}: expected 3 finite lengths (m)"
-            )
+        check_fields(self)
 
 
 class Scheduler(abc.ABC):

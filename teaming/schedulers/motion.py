@@ -18,38 +18,39 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from teaming.schema import Range, check_fields, param
+
 MIN_JERK_PEAK = 1.875
 """Peak of the minimum-jerk speed profile, in units of distance / duration."""
+
+
+MAX_PAUSE_S = 60.0
+"""The longest planning time or settling pause (a minute; the defaults: 0.5 s each). Each of the
+four stamps waits both, so longer ones are typos that would only run a trial into its time limit."""
+_SPEED = Range(0, math.inf, "m/s", "a speed", open_low=True)
+_PAUSE = Range(0, MAX_PAUSE_S, "s", "a duration")
 
 
 @dataclass(frozen=True)
 class MotionConfig:
     """Speeds and pauses of the robot's planned motions ([motion] section)."""
 
-    transit_speed_mps: float = 0.44
+    transit_speed_mps: float = param(0.44, _SPEED)
     """Peak tool speed between home and boxes (FACTS.md: 0.2-0.5 m/s in HRI work), calibrated
     so that ``fixed``, which predicts nothing, takes the paper's 46 s (tools/calibrate_transit.py)."""
-    approach_speed_mps: float = 0.04
+    approach_speed_mps: float = param(0.04, _SPEED)
     """Peak tool speed of the guarded move down onto the box (FACTS.md: 0.02-0.05 m/s)."""
-    planning_time_s: float = 0.5
+    planning_time_s: float = param(0.5, _PAUSE)
     """Time the planner takes before each stamping action starts [prior]."""
-    settle_s: float = 0.5
+    settle_s: float = param(0.5, _PAUSE)
     """Pause with the stamp on the box (FACTS.md: 0.5 s settling pauses)."""
-    tracking_gain_per_s: float = 8.0
+    tracking_gain_per_s: float = param(8.0, Range(0, math.inf, "1/s", "a gain", open_low=True))
     """Feedback gain pulling the tool back onto the planned path (1/s)."""
-    arrival_tolerance_m: float = 0.01
+    arrival_tolerance_m: float = param(0.01, Range(0, math.inf, "m", "a length", open_low=True))
     """How close to a waypoint counts as there (m)."""
 
     def __post_init__(self) -> None:
-        for name in ("transit_speed_mps", "approach_speed_mps", "tracking_gain_per_s",
-                     "arrival_tolerance_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"MotionConfig.{name} = {value!r}: expected a number > 0")
-        for name in ("planning_time_s", "settle_s"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"MotionConfig.{name} = {value!r}: expected a duration >= 0 s")
+        check_fields(self)
 
 
 def min_jerk_duration_s(distance_m: float, peak_speed_mps: float) -> float:

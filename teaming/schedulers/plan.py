@@ -20,21 +20,18 @@ from teaming.schedulers.motion import MotionConfig
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.schedulers.registry import register
 from teaming.schedulers.sequence import StampingSequence
+from teaming.schema import Range, check_fields, param
 
 
 @dataclass(frozen=True)
 class PlanConfig:
     """When predict-then-act commits ([plan] section)."""
 
-    confidence_threshold: float = 0.5
+    confidence_threshold: float = param(0.5, Range(0, 1, what="a probability", open_low=True))
     """Top probability the prediction must reach before the robot commits (the paper's 50%)."""
 
     def __post_init__(self) -> None:
-        if not (0.0 < self.confidence_threshold <= 1.0):
-            raise ValueError(
-                f"PlanConfig.confidence_threshold = {self.confidence_threshold!r}: "
-                "expected a probability in (0, 1]"
-            )
+        check_fields(self)
 
 
 @register("plan")

@@ -17,6 +17,7 @@ box is the person's) pulls the robot toward a stand-off (home) instead.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,7 @@ from teaming.schedulers.motion import (
 )
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.schedulers.registry import register
+from teaming.schema import Range, check_fields, param
 
 _ZERO = np.zeros(3)
 
@@ -47,24 +49,17 @@ _ZERO = np.zeros(3)
 class PolicyConfig:
     """Parameters of the teaming policy ([policy] section)."""
 
-    max_speed_mps: float = 0.44
+    max_speed_mps: float = param(0.44, Range(0, math.inf, "m/s", "a speed", open_low=True))
     """Tool speed far from every target: the robot's calibrated transit speed, as for the planner."""
-    epsilon_m: float = 0.02
+    epsilon_m: float = param(0.02, Range(0, math.inf, "m", "a length", open_low=True))
     """A robot goal is reached when the tool is this close to it (m)."""
-    abort_belief: float = 0.5
+    abort_belief: float = param(0.5, Range(0, 1, what="a probability", open_low=True))
     """No descent onto a box the person is this likely to be working on; abandon one under way."""
     return_home_between_stamps: bool = True
     """Go home after every stamp, as every stamping action of the paper ended (False: go on)."""
 
     def __post_init__(self) -> None:
-        for name in ("max_speed_mps", "epsilon_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"PolicyConfig.{name} = {value!r}: expected a number > 0")
-        if not (0.0 < self.abort_belief <= 1.0):
-            raise ValueError(
-                f"PolicyConfig.abort_belief = {self.abort_belief!r}: expected a probability in (0, 1]"
-            )
+        check_fields(self)
 
 
 @register("policy")

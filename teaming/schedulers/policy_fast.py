@@ -22,6 +22,7 @@ Because it departs from the paper's method it has its own name.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -32,36 +33,31 @@ from teaming.schedulers.base import Observation, PredictorConfig
 from teaming.schedulers.motion import MotionConfig
 from teaming.schedulers.policy import PolicyConfig, PolicyScheduler
 from teaming.schedulers.registry import register
+from teaming.schema import Range, check_fields, param
+
+
+_LENGTH = Range(0, math.inf, "m", "a length", open_low=True)
 
 
 @dataclass(frozen=True)
 class FastPolicyConfig:
     """Parameters of ``policy_fast`` ([policy_fast] section)."""
 
-    max_speed_mps: float = 0.45
+    max_speed_mps: float = param(0.45, Range(0, math.inf, "m/s", "a speed", open_low=True))
     """Tool speed far from targets with a confident belief (FACTS.md: 0.2-0.5 m/s in HRI)."""
-    min_speed_fraction: float = 0.5
+    min_speed_fraction: float = param(0.5, Range(0, 1, what="a fraction"))
     """Fraction of ``max_speed_mps`` kept when no belief mass agrees on the robot's goal."""
-    slow_within_m: float = 0.35
+    slow_within_m: float = param(0.35, _LENGTH)
     """Tracked hand closer than this to the tool slows the robot (m)."""
-    stop_within_m: float = 0.15
+    stop_within_m: float = param(0.15, _LENGTH)
     """Tracked hand this close stops the robot and abandons a descent (m)."""
-    epsilon_m: float = 0.02
+    epsilon_m: float = param(0.02, _LENGTH)
     """A robot goal is reached when the tool is this close to it (m)."""
-    abort_belief: float = 0.5
+    abort_belief: float = param(0.5, Range(0, 1, what="a probability", open_low=True))
     """No descent onto a box the person is this likely to be working on."""
 
     def __post_init__(self) -> None:
-        for name in ("max_speed_mps", "slow_within_m", "stop_within_m", "epsilon_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"FastPolicyConfig.{name} = {value!r}: expected a number > 0")
-        if not (0.0 <= self.min_speed_fraction <= 1.0):
-            raise ValueError(f"FastPolicyConfig.min_speed_fraction = {self.min_speed_fraction!r}: "
-                             "expected a fraction in [0, 1]")
-        if not (0.0 < self.abort_belief <= 1.0):
-            raise ValueError(f"FastPolicyConfig.abort_belief = {self.abort_belief!r}: "
-                             "expected a probability in (0, 1]")
+        check_fields(self)
         if self.stop_within_m >= self.slow_within_m:
             raise ValueError(f"FastPolicyConfig.stop_within_m = {self.stop_within_m!r}: "
                              f"expected less than slow_within_m = {self.slow_within_m!r}")

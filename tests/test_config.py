@@ -272,7 +272,7 @@ def test_overrides_win_over_the_file_and_are_blamed_on_the_command_line(tmp_path
     ("[scene]\nn_box = 4\n", "[scene] n_box = 4: unknown key (did you mean 'n_boxes'?)"),
     ("[scene]\nn_boxes = 4.5\n", "[scene] n_boxes = 4.5: expected an integer"),
     ("[study]\nparticipants = true\n", "[study] participants = true: expected an integer"),
-    ("[study]\nparticipants = 0\n", "[study] participants = 0: expected an integer in [1, 2**32)"),
+    ("[study]\nparticipants = 0\n", "[study] participants = 0: expected a count in [1, 100000] people"),
     ("[tracker]\nrate_hz = \"fast\"\n", "[tracker] rate_hz = \"fast\": expected a number"),
     ("[study]\nconditions = [\"fixd\", \"plan\"]\n",
      "[study] conditions = [\"fixd\", \"plan\"]: 'fixd' is not a registered scheduler (did you mean 'fixed'?)"),

@@ -197,7 +197,7 @@ def test_step_before_reset_and_after_the_end_is_refused() -> None:
 
 
 def test_reward_config_names_the_bad_field() -> None:
-    with pytest.raises(ValueError, match=r"RewardConfig.stamp_bonus = -1.0: expected a number >= 0"):
+    with pytest.raises(ValueError, match=r"RewardConfig.stamp_bonus = -1.0: expected a reward >= 0"):
         RewardConfig(stamp_bonus=-1.0)
     with pytest.raises(ValueError, match=r"RewardConfig.collision_threshold_m = 0.0"):
         RewardConfig(collision_threshold_m=0.0)

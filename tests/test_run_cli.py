@@ -180,7 +180,7 @@ def test_a_failing_trial_exits_1_after_the_others(tiny, tmp_path):
     ("[study]\nparticipants = \"two\"\n", [], "[study] participants = \"two\": expected an integer"),
     ("[robots]\n", [], "[robots]: unknown section (did you mean 'robot'?)"),
     ("[study]\n", ["--conditions", "fixed,polcy"], "'polcy' is not a registered scheduler (did you mean 'policy'?)"),
-    ("[study]\n", ["--seed", "-1"], "command line: [study] seed = -1: expected an integer in [0, 2**32)"),
+    ("[study]\n", ["--seed", "-1"], "command line: [study] seed = -1: expected an integer in [0, 4294967295]"),
     ("[study]\n", ["--jobs", "0"], "argument --jobs: 0 is not >= 1"),
     ("[study]\n", ["--executor", "dask"], "argument --executor: invalid choice"),
 ], ids=["key", "range", "type", "section", "scheduler", "cli-range", "jobs", "executor"])

@@ -30,6 +30,7 @@ from teaming.metrics import MetricsConfig
 from teaming.schedulers.base import Observation, RobotCommand
 from teaming.schedulers.motion import TrajectoryFollower, stamp_primitive
 from teaming.schedulers.prediction import HandGoalPredictor
+from teaming.schema import Range, check_fields, param
 from teaming.sim.render import CAMERA_PRESETS, DEFAULT_CAMERA, Camera
 from teaming.sim.robot import RobotConfig
 from teaming.sim.tracker import TRACKER_STATES, TrackerConfig
@@ -48,25 +49,24 @@ TRIGGER_THRESHOLD = 0.5
 PRIMITIVE_GRACE_S = 1.0
 """A stamp primitive not finished this long after its planned duration is given up (s)."""
 
+_REWARD = Range(0, math.inf, what="a reward")
+
 
 @dataclass(frozen=True)
 class RewardConfig:
     """Per-tick reward terms of ``GiftWrapEnv`` (see docs/envs.md)."""
 
-    time_cost_per_s: float = 1.0
+    time_cost_per_s: float = param(1.0, _REWARD)
     """Reward lost per second of episode: each tick costs ``time_cost_per_s * dt_s``."""
-    collision_penalty: float = 0.1
+    collision_penalty: float = param(0.1, _REWARD)
     """Reward lost per tick with the hand within ``collision_threshold_m`` of the robot."""
-    stamp_bonus: float = 5.0
+    stamp_bonus: float = param(5.0, _REWARD)
     """Reward gained per newly stamped box."""
     collision_threshold_m: float | None = None
     """Distance under which a tick is penalised (None: ``MetricsConfig.collision_threshold_m``, 8 cm)."""
 
     def __post_init__(self) -> None:
-        for name in ("time_cost_per_s", "collision_penalty", "stamp_bonus"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"RewardConfig.{name} = {value!r}: expected a number >= 0")
+        check_fields(self)
         threshold = self.collision_threshold_m
         if threshold is not None and not (math.isfinite(threshold) and threshold > 0):
             raise ValueError(

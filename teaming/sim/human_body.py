@@ -20,6 +20,7 @@ import pybullet
 from numpy.typing import ArrayLike, NDArray
 
 from teaming.assets import urdf_path
+from teaming.schema import Range, check_fields, param
 
 # --- dimensions (FACTS.md, 50th-percentile men) -----------------------------------------------
 
@@ -53,6 +54,8 @@ SHOULDER_LINKS = ("human_shoulder_pitch_link", "human_shoulder_yaw_link")  # bet
 _UPRIGHT_YAW_RAD = math.pi          # the person faces -x (their right is +y)
 _ELBOW_DIRECTION = (0.0, 0.4 / math.hypot(0.4, 1.0), -1.0 / math.hypot(0.4, 1.0))   # down and out to their right
 
+_POINT = Range(unit="m", what="a coordinate")
+
 
 @dataclass(frozen=True)
 class HumanBodyConfig:
@@ -71,22 +74,17 @@ class HumanBodyConfig:
     right shoulder, just above the top.
     """
 
-    shoulder_position_m: tuple[float, float, float] = (1.62, 0.20, 1.055)
-    comfortable_reach_m: float = 0.55
-    max_lean_rad: float = 0.7
-    rest_hand_position_m: tuple[float, float, float] = (1.36, 0.20, 0.735 + HAND_THICKNESS_M / 2 + 0.01)
+    shoulder_position_m: tuple[float, float, float] = param((1.62, 0.20, 1.055), _POINT)
+    comfortable_reach_m: float = param(0.55, Range(0.2, ARM_REACH_M, "m", "a length", open_high=True))
+    max_lean_rad: float = param(0.7, Range(0, 1.2, "rad", "an angle"))
+    rest_hand_position_m: tuple[float, float, float] = param((1.36, 0.20, 0.735 + HAND_THICKNESS_M / 2 + 0.01), _POINT)
 
     def __post_init__(self) -> None:
+        check_fields(self)
         name = type(self).__name__
         for field in ("shoulder_position_m", "rest_hand_position_m"):
-            value = getattr(self, field)
-            if len(value) != 3 or not all(math.isfinite(v) for v in value):
-                raise ValueError(f"{name}.{field} = {list(value)}: expected a finite point (x, y, z) in m")
-        if not (0.2 <= self.comfortable_reach_m < ARM_REACH_M):
-            raise ValueError(f"{name}.comfortable_reach_m = {self.comfortable_reach_m}: expected a "
-                             f"length in [0.2, {ARM_REACH_M:.4g}) m (the arm's full reach)")
-        if not (0.0 <= self.max_lean_rad <= 1.2):
-            raise ValueError(f"{name}.max_lean_rad = {self.max_lean_rad}: expected an angle in [0, 1.2] rad")
+            if len(getattr(self, field)) != 3:
+                raise ValueError(f"{name}.{field} = {list(getattr(self, field))}: expected a point (x, y, z) in m")
         rest = np.subtract(self.rest_hand_position_m, self.shoulder_position_m)
         if np.linalg.norm(rest) > self.comfortable_reach_m:
             raise ValueError(f"{name}.rest_hand_position_m = {list(self.rest_hand_position_m)}: expected a "

@@ -16,10 +16,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from teaming import scenarios
+from teaming.schema import Range, check_fields, param
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _MAX_FULL_PERMUTATION = 4
 """Up to this many conditions every permutation is used; beyond, a balanced Latin square."""
+MAX_PARTICIPANTS = 100_000
+"""Most participants a study may have (the paper: 26; a sensitivity sweep a few thousand). The
+study plans every trial up front and writes a row each, so a larger count is a typo; the seed
+scheme (``teaming.seeds``) would allow up to 2**32 - 1."""
 
 
 @dataclass(frozen=True)
@@ -28,9 +33,9 @@ class StudyConfig:
 
     name: str = "gift_wrap"
     """Name of the study, used in the default results folder (letters, digits, ``_.-``)."""
-    participants: int = 26
+    participants: int = param(26, Range(1, MAX_PARTICIPANTS, "people", "a count", integer=True))
     """Number of simulated participants (paper: N = 26 after exclusions)."""
-    seed: int = 0
+    seed: int = param(0, Range(0, 2**32 - 1, what="an integer", integer=True))
     """Study seed: every trial's SeedSequence is keyed by (seed, participant, condition)."""
     conditions: tuple[str, ...] = ("fixed", "plan", "policy")
     """Registered scheduler names, one trial per participant and condition."""
@@ -47,16 +52,12 @@ class StudyConfig:
     task ``gift_wrap``, or the shared-control tasks ``teleop_grasping`` and ``teleop_feeding``."""
 
     def __post_init__(self) -> None:
+        check_fields(self)
         if not _NAME.match(self.name):
             raise ValueError(
                 f"StudyConfig.name = {self.name!r}: expected letters, digits, '_', '.' or '-', "
                 "starting with a letter or digit"
             )
-        if not 1 <= self.participants < 2**32:
-            raise ValueError(f"StudyConfig.participants = {self.participants!r}: expected an integer "
-                             "in [1, 2**32)")
-        if not 0 <= self.seed < 2**32:
-            raise ValueError(f"StudyConfig.seed = {self.seed!r}: expected an integer in [0, 2**32)")
         if not self.conditions:
             raise ValueError("StudyConfig.conditions = []: expected at least one condition")
         for condition in self.conditions:

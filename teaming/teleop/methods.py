@@ -8,8 +8,8 @@ every tick, returning the twist to execute. Register a new one with
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
 import math
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -18,53 +18,46 @@ from numpy.typing import NDArray
 from teaming.inference.blend import arbitration, blend, distance_confidence
 from teaming.inference.cost import ROTATION_COST, TRANSLATION_COST
 from teaming.registry import Registry
+from teaming.schema import Range, check_fields, param
 from teaming.teleop.pose import PoseTargets, integrate_twist
 from teaming.teleop.pose_inference import PosePredictor, TargetView, pack_pose, pose_assistance
+
+_PROBABILITY = Range(0, 1, what="a probability", open_low=True)
 
 
 @dataclass(frozen=True)
 class AssistConfig:
     """Prediction and assistance of the shared-control methods ([assist] section)."""
 
-    max_linear_mps: float = 0.1
+    max_linear_mps: float = param(0.1, Range(0, math.inf, "m/s", "a speed", open_low=True))
     """Largest linear speed of the robot's own action (policy's, blend's, autonomy's), m/s."""
-    max_angular_rad_s: float = 0.4
+    max_angular_rad_s: float = param(0.4, Range(0, math.inf, "rad/s", "a turn rate", open_low=True))
     """Largest turn rate of the robot's own action, rad/s."""
-    prediction_scale: float = 1.0
+    prediction_scale: float = param(1.0, Range(0, math.inf, what="a scale", open_low=True))
     """Inverse temperature of the predictor's per-tick log-likelihoods."""
-    belief_cap: float = 0.99
+    belief_cap: float = param(0.99, _PROBABILITY)
     """No goal's probability exceeds this (the authors' cap), so the belief can still move."""
-    blend_distance_m: float = 0.15
+    blend_distance_m: float = param(0.15, Range(0, math.inf, "m", "a length", open_low=True))
     """Blend's D: confidence ``max(0, 1 - d / D)`` is 0 beyond this pose distance."""
-    blend_rotation_m_per_rad: float = 0.1
+    blend_rotation_m_per_rad: float = param(0.1, Range(0, math.inf, "m/rad", "a lever", open_low=True))
     """Blend's pose distance ``d = translation + this * angle`` (a 0.1 m lever: the hand's size)."""
-    blend_threshold: float = 0.0
+    blend_threshold: float = param(0.0, Range(0, 1, what="a confidence", open_high=True))
     """Arbitration: alpha is 0 up to this confidence (the paper's figure: 0)..."""
-    blend_full_confidence: float = 0.5
+    blend_full_confidence: float = param(0.5, Range(0, 1, what="a confidence", open_low=True))
     """... rises linearly to its cap at this confidence (the figure: 0.5)..."""
-    blend_cap: float = 2.0 / 3.0
+    blend_cap: float = param(2.0 / 3.0, Range(0, 1, what="a weight", open_low=True))
     """... and stays at this cap (the figure: 2/3)."""
-    autonomy_tolerance_m: float = 0.004
+    autonomy_tolerance_m: float = param(0.004, Range(0, math.inf, "m", "a length", open_low=True))
     """Autonomy acts (closes / acquires) when its own target is this close..."""
-    autonomy_tolerance_rad: float = 0.05
+    autonomy_tolerance_rad: float = param(0.05, Range(0, math.inf, "rad", "an angle", open_low=True))
     """... and this well aligned."""
 
     def __post_init__(self) -> None:
+        check_fields(self)
         name = type(self).__name__
-        for f in fields(self):
-            value = getattr(self, f.name)
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-            low_ok = value >= 0 if f.name == "blend_threshold" else value > 0
-            if not (ok and low_ok):
-                raise ValueError(f"{name}.{f.name} = {value!r}: expected a finite number "
-                                 f"{'>= 0' if f.name == 'blend_threshold' else '> 0'}")
-        if not 0.0 < self.belief_cap <= 1.0:
-            raise ValueError(f"{name}.belief_cap = {self.belief_cap!r}: expected a probability in (0, 1]")
         if not self.blend_threshold < self.blend_full_confidence <= 1.0:
             raise ValueError(f"{name}.blend_full_confidence = {self.blend_full_confidence!r}: "
                              f"expected in (blend_threshold = {self.blend_threshold}, 1]")
-        if not 0.0 < self.blend_cap <= 1.0:
-            raise ValueError(f"{name}.blend_cap = {self.blend_cap!r}: expected a weight in (0, 1]")
 
 
 @dataclass(frozen=True)

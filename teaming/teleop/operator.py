@@ -17,13 +17,14 @@ their tolerance they close the hand (grasping) or hold the button (feeding).
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, fields
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from teaming.schema import Range, check_fields, param
 from teaming.seeds import participant_seed_sequence
 from teaming.teleop.interface import OperatorAction, saturate
 from teaming.teleop.pose import PoseTargets, turn_vectors
@@ -39,6 +40,16 @@ _BOUNDS = {
     "align_tolerance_m": (0.002, 0.03), "align_tolerance_rad": (0.02, 0.4),
     "persistence_per_s": (0.0, 5.0), "patience_s": (0.5, 20.0),
 }
+_UNITS = {"reaction_time_s": "s", "slowdown_time_s": "s", "perception_error_m": "m",
+          "perception_error_rad": "rad", "align_tolerance_m": "m", "align_tolerance_rad": "rad",
+          "persistence_per_s": "1/s", "patience_s": "s"}
+_SD = Range(0, math.inf, what="a spread")
+
+
+def _mean(parameter: str) -> Range:
+    """The range of a parameter's population mean: the parameter's own valid range."""
+    low, high = _BOUNDS[parameter]
+    return Range(low, high, _UNITS.get(parameter, ""), "a mean")
 
 
 @dataclass(frozen=True)
@@ -66,74 +77,61 @@ class OperatorConfig:
     """The population of simulated teleoperators ([operator] section): a normal per
     parameter (mean, SD), each draw clipped into the parameter's valid range."""
 
-    reaction_time_s_mean: float = 0.3
+    reaction_time_s_mean: float = param(0.3, _mean("reaction_time_s"))
     """Seeing-to-acting delay, s (visuomotor reaction times are 0.2-0.4 s)."""
-    reaction_time_s_sd: float = 0.05
+    reaction_time_s_sd: float = param(0.05, _SD)
     """Its spread across participants."""
-    slowdown_time_s_mean: float = 0.6
+    slowdown_time_s_mean: float = param(0.6, _mean("slowdown_time_s"))
     """Time-to-go under which the stick is eased off in proportion, s."""
-    slowdown_time_s_sd: float = 0.15
+    slowdown_time_s_sd: float = param(0.15, _SD)
     """Its spread."""
-    input_noise_mean: float = 0.1
+    input_noise_mean: float = param(0.1, _mean("input_noise"))
     """SD of the joystick noise while steering, in full deflections."""
-    input_noise_sd: float = 0.03
+    input_noise_sd: float = param(0.03, _SD)
     """Its spread."""
-    reliance_mean: float = 0.6
+    reliance_mean: float = param(0.6, _mean("reliance"))
     """How much of the robot's helpful motion the user leaves to it (0: none, 1: all)."""
-    reliance_sd: float = 0.2
+    reliance_sd: float = param(0.2, _SD)
     """Its spread (the paper: some users let the robot work, others fought it)."""
-    correction_gain_mean: float = 1.0
+    correction_gain_mean: float = param(1.0, _mean("correction_gain"))
     """How strongly the user pushes against robot motion away from their goal."""
-    correction_gain_sd: float = 0.3
+    correction_gain_sd: float = param(0.3, _SD)
     """Its spread."""
-    switch_ratio_mean: float = 0.4
+    switch_ratio_mean: float = param(0.4, _mean("switch_ratio"))
     """Switch mode when the active mode's remaining motion is below this fraction of another's."""
-    switch_ratio_sd: float = 0.1
+    switch_ratio_sd: float = param(0.1, _SD)
     """Its spread."""
-    perception_error_m_mean: float = 0.003
+    perception_error_m_mean: float = param(0.003, _mean("perception_error_m"))
     """SD per horizontal axis of the user's misjudgement of the target position, m (drawn per episode)."""
-    perception_error_m_sd: float = 0.001
+    perception_error_m_sd: float = param(0.001, _SD)
     """Its spread."""
-    perception_error_rad_mean: float = 0.05
+    perception_error_rad_mean: float = param(0.05, _mean("perception_error_rad"))
     """SD per axis of the user's misjudgement of the target orientation, rad (per episode)."""
-    perception_error_rad_sd: float = 0.02
+    perception_error_rad_sd: float = param(0.02, _SD)
     """Its spread."""
-    align_tolerance_m_mean: float = 0.007
+    align_tolerance_m_mean: float = param(0.007, _mean("align_tolerance_m"))
     """The user acts (close / acquire) when they judge the position this close, m."""
-    align_tolerance_m_sd: float = 0.002
+    align_tolerance_m_sd: float = param(0.002, _SD)
     """Its spread."""
-    align_tolerance_rad_mean: float = 0.12
+    align_tolerance_rad_mean: float = param(0.12, _mean("align_tolerance_rad"))
     """... and the orientation this close, rad."""
-    align_tolerance_rad_sd: float = 0.03
+    align_tolerance_rad_sd: float = param(0.03, _SD)
     """Its spread."""
-    persistence_per_s_mean: float = 1.0
+    persistence_per_s_mean: float = param(1.0, _mean("persistence_per_s"))
     """How fast the user's push grows while the target is not reached (an integral effort, per s)."""
-    persistence_per_s_sd: float = 0.3
+    persistence_per_s_sd: float = param(0.3, _SD)
     """Its spread."""
-    patience_s_mean: float = 4.0
+    patience_s_mean: float = param(4.0, _mean("patience_s"))
     """Nearly aligned (within twice the tolerances) this long, the user acts anyway, s."""
-    patience_s_sd: float = 1.0
+    patience_s_sd: float = param(1.0, _SD)
     """Its spread."""
-    noise_correlation_s: float = 0.3
+    noise_correlation_s: float = param(0.3, Range(0, math.inf, "s", "a duration", open_low=True))
     """Correlation time of the joystick noise (every participant), s."""
-    deadzone: float = 0.05
+    deadzone: float = param(0.05, Range(0, 1, what="a deflection", open_high=True))
     """Deflections smaller than this are not made (the user lets go of the stick)."""
 
     def __post_init__(self) -> None:
-        name = type(self).__name__
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise ValueError(f"{name}.{f.name} = {value!r}: expected a finite number >= 0")
-        for parameter in _PARAMETERS:
-            low, high = _BOUNDS[parameter]
-            mean = getattr(self, f"{parameter}_mean")
-            if not low <= mean <= high:
-                raise ValueError(f"{name}.{parameter}_mean = {mean!r}: expected a value in [{low}, {high}]")
-        if self.noise_correlation_s <= 0:
-            raise ValueError(f"{name}.noise_correlation_s = {self.noise_correlation_s!r}: expected a time > 0 s")
-        if self.deadzone >= 1:
-            raise ValueError(f"{name}.deadzone = {self.deadzone!r}: expected a deflection in [0, 1)")
+        check_fields(self)
 
 
 def operator_rng(study_seed: int, participant: int) -> np.random.Generator:

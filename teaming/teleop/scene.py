@@ -15,8 +15,8 @@ down above the bite at one of several yaws.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
 import math
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -24,6 +24,7 @@ import pybullet
 from numpy.typing import NDArray
 
 from teaming.assets import urdf_path
+from teaming.schema import Range, check_fields, param
 from teaming.sim.herb_geometry import HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, TOOL_OFFSETS_M
 from teaming.sim.kinematics import tool_frame, tool_jacobian
 from teaming.sim.robot import Herb
@@ -60,86 +61,87 @@ FEED_REFERENCE_YAW_RAD = -0.4  # the bites' yaw-0 fork orientation: the posture'
 # gift-wrapping row and may change: the feeding targets must not move with it.
 FEED_REFERENCE_RAD = (0.961773, -0.851042, 0.808384, 1.868704, -3.965689, -0.731979, -1.799711)
 
+MAX_TELEOP_HZ = 1000.0
+"""The highest teleoperation control rate (20x the paper's 50 Hz), as ``[episode] control_hz``'s."""
+MAX_TELEOP_TIME_LIMIT_S = 3600.0
+"""The longest episode: an hour (the paper's take well under two minutes); longer is a typo."""
+MAX_REPETITIONS = 100
+"""Most episodes per participant and method (the paper: 3 grasping, 5 feeding); each is a
+whole episode of up to ``time_limit_s``, so a larger count is a typo."""
+MAX_PRESS_S = 60.0
+"""The longest button hold or mode-switch press (the defaults: 0.5 s, 0.4 s)."""
+_REPETITIONS = Range(1, MAX_REPETITIONS, "episodes", "a count", integer=True)
+_LENGTH = Range(0, math.inf, "m", "a length", open_low=True)
+_ANGLE = Range(0, math.inf, "rad", "an angle", open_low=True)
+_YAW = Range(unit="rad", what="an angle")
+_PRESS = Range(0, MAX_PRESS_S, "s", "a duration", open_low=True)
+_SPEED = Range(0, math.inf, "m/s", "a speed", open_low=True)
+_TURN_RATE = Range(0, math.inf, "rad/s", "a turn rate", open_low=True)
+
 
 @dataclass(frozen=True)
 class TeleopConfig:
     """The teleoperation scenarios' world, devices and episode ([teleop] section)."""
 
-    control_hz: float = 50.0
+    control_hz: float = param(50.0, Range(0, MAX_TELEOP_HZ, "Hz", "a rate", open_low=True))
     """Control tick rate: input, prediction, assistance (the paper's 50 Hz)."""
-    time_limit_s: float = 90.0
+    time_limit_s: float = param(90.0, Range(0, MAX_TELEOP_TIME_LIMIT_S, "s", "a duration", open_low=True))
     """An episode still running at this time ends with ``completed = false``."""
-    repetitions_grasping: int = 3
+    repetitions_grasping: int = param(3, _REPETITIONS)
     """Episodes per participant and method in grasping (the paper: each object once)."""
-    repetitions_feeding: int = 5
+    repetitions_feeding: int = param(5, _REPETITIONS)
     """Episodes per participant and method in feeding (the paper: five trials)."""
-    object_row_x_m: float = 0.95
+    object_row_x_m: float = param(0.95, _LENGTH)
     """Grasping: distance of the object row from HERB's base along x."""
-    object_row_centre_y_m: float = -0.05
+    object_row_centre_y_m: float = param(-0.05, Range(unit="m", what="a position"))
     """Grasping: y of the middle object."""
-    object_spacing_m: float = 0.16
+    object_spacing_m: float = param(0.16, _LENGTH)
     """Grasping: centre-to-centre spacing of the objects along y."""
-    grasp_yaw_offsets_rad: tuple[float, ...] = (0.0, -0.4, 0.4)
+    grasp_yaw_offsets_rad: tuple[float, ...] = param((0.0, -0.4, 0.4), _YAW)
     """Grasping: the grasp targets of a cylinder, turns of the start hand orientation about z
     (the block has the first two); the first must be 0 (the start orientation grasps)."""
-    grasp_translation_tolerance_m: float = 0.02
+    grasp_translation_tolerance_m: float = param(0.02, _LENGTH)
     """Grasping: closing the hand grasps an object if the grasp point is this close to one of its targets..."""
-    grasp_rotation_tolerance_rad: float = 0.25
+    grasp_rotation_tolerance_rad: float = param(0.25, _ANGLE)
     """... and the hand is within this angle of that target's orientation."""
-    plate_centre_xy_m: tuple[float, float] = (0.92, 0.0)
+    plate_centre_xy_m: tuple[float, float] = param((0.92, 0.0), Range(unit="m", what="a position"))
     """Feeding: the plate's centre on the table."""
-    bite_ring_radius_m: float = 0.045
+    bite_ring_radius_m: float = param(0.045, _LENGTH)
     """Feeding: the three bites sit on a circle of this radius around the plate centre."""
-    bite_height_m: float = 0.05
+    bite_height_m: float = param(0.05, _LENGTH)
     """Feeding: the aligned fork tip is this far above the bite."""
-    bite_yaw_offsets_rad: tuple[float, ...] = (-0.5, 0.0, 0.4)
+    bite_yaw_offsets_rad: tuple[float, ...] = param((-0.5, 0.0, 0.4), _YAW)
     """Feeding: allowed yaws of the down-pointing fork (turns about z of a reference pose)."""
-    spear_radius_m: float = 0.012
+    spear_radius_m: float = param(0.012, _LENGTH)
     """Feeding: the fork's straight descent spears a bite whose centre is this close (horizontally)..."""
-    spear_tilt_tolerance_rad: float = 0.2
+    spear_tilt_tolerance_rad: float = param(0.2, _ANGLE)
     """... if the fork is within this angle of pointing straight down."""
-    bite_localisation_error_m: float = 0.004
+    bite_localisation_error_m: float = param(0.004, Range(0, math.inf, "m", "a length"))
     """Feeding: SD (per horizontal axis) of the robot's bite detection error (the robot's targets)."""
-    acquire_hold_s: float = 0.5
+    acquire_hold_s: float = param(0.5, _PRESS)
     """Feeding: how long the mode button must be held to make the robot acquire the bite."""
-    max_linear_speed_mps: float = 0.1
+    max_linear_speed_mps: float = param(0.1, _SPEED)
     """Joystick full deflection: end-effector speed (m/s)."""
-    max_angular_speed_rad_s: float = 0.4
+    max_angular_speed_rad_s: float = param(0.4, _TURN_RATE)
     """Joystick full deflection: end-effector turn rate (rad/s)."""
-    mode_switch_time_s: float = 0.4
+    mode_switch_time_s: float = param(0.4, _PRESS)
     """Feeding: time one mode-switch press takes (no input meanwhile)."""
-    max_tool_linear_mps: float = 0.25
+    max_tool_linear_mps: float = param(0.25, _SPEED)
     """Executed twists are clipped to this linear speed (m/s)..."""
-    max_tool_angular_rad_s: float = 1.0
+    max_tool_angular_rad_s: float = param(1.0, _TURN_RATE)
     """... and this turn rate (rad/s); the joints' limits then slow the arm further where needed."""
-    joint_acceleration_limit_rad_s2: float = 2.0
+    joint_acceleration_limit_rad_s2: float = param(2.0, Range(0, math.inf, "rad/s^2", "an acceleration", open_low=True))
     """Every joint's acceleration bound (HERB's)."""
-    dls_damping: float = 0.03
+    dls_damping: float = param(0.03, Range(0, 1, what="a damping", open_low=True, open_high=True))
     """Damped-least-squares damping of the 6-row twist solve."""
-    posture_gain_per_s: float = 0.5
+    posture_gain_per_s: float = param(0.5, Range(0, math.inf, "1/s", "a gain"))
     """Null-space pull of the joints back toward the start configuration."""
-    joint_limit_margin_rad: float = 0.05
+    joint_limit_margin_rad: float = param(0.05, Range(0, math.inf, "rad", "a margin"))
     """Joints stop this far inside their limits."""
 
     def __post_init__(self) -> None:
+        check_fields(self)
         name = type(self).__name__
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name.startswith("repetitions"):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                    raise ValueError(f"{name}.{f.name} = {value!r}: expected an integer >= 1")
-            elif isinstance(value, tuple):
-                if not value or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value):
-                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a non-empty tuple of finite numbers")
-            elif f.name in ("object_row_centre_y_m",):
-                if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a finite length in m")
-            elif f.name in ("posture_gain_per_s", "bite_localisation_error_m", "joint_limit_margin_rad"):
-                if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                    raise ValueError(f"{name}.{f.name} = {value!r}: expected a number >= 0")
-            elif not (isinstance(value, (int, float)) and not isinstance(value, bool)
-                      and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name}.{f.name} = {value!r}: expected a number > 0")
         if len(self.plate_centre_xy_m) != 2:
             raise ValueError(f"{name}.plate_centre_xy_m = {self.plate_centre_xy_m!r}: expected (x, y) in m")
         if len(self.grasp_yaw_offsets_rad) < 2:
@@ -147,8 +149,6 @@ class TeleopConfig:
         if self.grasp_yaw_offsets_rad[0] != 0.0:
             raise ValueError(f"{name}.grasp_yaw_offsets_rad = {self.grasp_yaw_offsets_rad!r}: "
                              "expected 0 first (the start orientation grasps)")
-        if self.dls_damping >= 1.0:
-            raise ValueError(f"{name}.dls_damping = {self.dls_damping!r}: expected a damping in (0, 1)")
 
     @property
     def control_dt_s(self) -> float:

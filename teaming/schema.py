@@ -16,6 +16,7 @@ import dataclasses
 import difflib
 import enum
 import math
+import numbers
 import re
 import types
 import typing
@@ -51,10 +52,10 @@ class Range:
     integer: bool = False
 
     def accepts(self, value: Any) -> bool:
-        """Whether ``value`` is a finite number (an ``int`` if ``integer``) in the range."""
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        """Whether ``value`` is a finite real number (numpy's too; an integral one if ``integer``) in the range."""
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             return False
-        if self.integer and not isinstance(value, int):
+        if self.integer and not isinstance(value, numbers.Integral):
             return False
         v = float(value)
         if not math.isfinite(v):

@@ -11,6 +11,7 @@ condition and run. Where each number comes from: docs/participant.md.
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import zlib
 from collections.abc import Callable, Mapping
@@ -31,6 +32,7 @@ from teaming.human.spread import (
     normal,
     uniform,
 )
+from teaming.schema import Range, param
 from teaming.seeds import participant_seed_sequence
 
 HABITS: tuple[str, ...] = ("left_to_right", "right_to_left", "nearest_first", "random")
@@ -39,10 +41,6 @@ nearest the hand first, or a random pick each time."""
 
 
 # --- checks shared by the configs ------------------------------------------------------------------
-
-
-def _number(test: Callable[[float], bool]) -> Callable[[Any], bool]:
-    return lambda v: is_finite_number(v) and test(float(v))
 
 
 def _vector3(value: Any) -> bool:
@@ -54,26 +52,29 @@ def _fraction_window(value: Any) -> bool:
             and 0.0 <= value[0] <= value[1] <= 1.0)
 
 
+_RANGES: dict[str, Range] = {
+    "duration": Range(0, math.inf, "s", "a duration", open_low=True), "duration0": Range(0, math.inf, "s", "a duration"),
+    "length": Range(0, math.inf, "m", "a length", open_low=True), "length0": Range(0, math.inf, "m", "a length"),
+    "speed0": Range(0, math.inf, "m/s", "a speed"), "slope": Range(0, math.inf, "s/m", "a slope"),
+    "probability": Range(0, 1, what="a probability"), "cv": Range(0, 1, what="a coefficient of variation"),
+    "fraction": Range(0, 0.5, what="a fraction of the reach distance"),
+    "frequency": Range(0, 10, "Hz", "a frequency", open_low=True),
+    "angle": Range(0, 180, "degrees", "an angle", open_low=True, open_high=True),
+}
+"""The numeric traits' ranges, by kind (declared on the fields with ``param``)."""
 _CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
-    "duration": (_number(lambda v: v > 0), "a duration > 0 s"),
-    "duration0": (_number(lambda v: v >= 0), "a duration >= 0 s"),
-    "length": (_number(lambda v: v > 0), "a length > 0 m"),
-    "length0": (_number(lambda v: v >= 0), "a length >= 0 m"),
-    "speed0": (_number(lambda v: v >= 0), "a speed >= 0 m/s"),
-    "probability": (_number(lambda v: 0 <= v <= 1), "a probability in [0, 1]"),
-    "cv": (_number(lambda v: 0 <= v <= 1), "a coefficient of variation in [0, 1]"),
-    "fraction": (_number(lambda v: 0 <= v <= 0.5), "a fraction of the reach distance in [0, 0.5]"),
-    "slope": (_number(lambda v: v >= 0), "a slope >= 0 s/m"),
-    "frequency": (_number(lambda v: 0 < v <= 10), "a frequency in (0, 10] Hz"),
-    "angle": (_number(lambda v: 0 < v < 180), "an angle in (0, 180) degrees"),
     "habit": (lambda v: v in HABITS, "one of " + ", ".join(repr(h) for h in HABITS)),
     "vector3": (_vector3, "three finite numbers (x, y, z) in m"),
     "window": (_fraction_window, "two fractions (first, last) with 0 <= first <= last <= 1"),
 }
+"""The other traits' checks (a name, a point, a window): a test and what was expected."""
 
 
 def _p(default: Any, check: str) -> Any:
-    """A ParticipantParams field with its default and the name of its range check."""
+    """A ParticipantParams field with its default and its kind: a numeric kind becomes a declared
+    ``teaming.schema.Range`` (``param``), any other names its check in ``_CHECKS``."""
+    if check in _RANGES:
+        return param(default, _RANGES[check])
     return field(default=default, metadata={"check": check})
 
 
@@ -186,7 +187,10 @@ PARAMETER_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Part
 
 def parameter_problem(name: str, value: Any) -> str | None:
     """None if ``value`` is valid for trait ``name``, else what was expected (e.g. "a duration > 0 s")."""
-    check, expected = _CHECKS[ParticipantParams.__dataclass_fields__[name].metadata["check"]]
+    metadata = ParticipantParams.__dataclass_fields__[name].metadata
+    if "range" in metadata:
+        return None if metadata["range"].accepts(value) else metadata["range"].expected()
+    check, expected = _CHECKS[metadata["check"]]
     return None if check(value) else expected
 
 

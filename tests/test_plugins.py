@@ -88,3 +88,68 @@ def test_a_section_of_an_unregistered_scheduler_is_unknown(tmp_path: Path) -> No
     done = _cli(tmp_path, "study.toml", "--out", tmp_path / "out")
     assert done.returncode == 2
     assert "[given_order]: unknown section" in done.stderr
+
+
+SCENARIO_PLUGIN = textwrap.dedent('''
+    """A lab's own scenario in one file: its trial, metrics and conditions, and one registration."""
+    from dataclasses import dataclass
+
+    import numpy as np
+    import pandas as pd
+
+    from teaming.scenarios import Scenario, register_scenario
+
+    METRICS = ("reaction_s", "hit")
+    HERE = __name__
+
+
+    @dataclass(frozen=True)
+    class ReactionConfig:
+        mean_s: float = 0.3
+
+
+    @dataclass
+    class Result:
+        metrics: dict
+        log: pd.DataFrame
+        sim_steps: int
+
+
+    def conditions():
+        return ("cue", "no_cue")
+
+
+    def run_trial(config, participant, condition):
+        rng = np.random.default_rng([config.study.seed, participant, len(condition)])
+        reaction = config.reaction.mean_s * (0.8 if condition == "cue" else 1.0) + rng.normal(0, 0.01)
+        log = pd.DataFrame({"t_s": [0.0, reaction]})
+        return Result({"reaction_s": float(reaction), "hit": bool(reaction < 0.3)}, log, 2)
+
+
+    register_scenario(Scenario(
+        name="reaction", trial=f"{HERE}:run_trial", metrics=f"{HERE}:METRICS", summary=f"{HERE}:METRICS",
+        conditions=f"{HERE}:conditions", condition_kind="reaction condition",
+        sections=(("reaction", f"{HERE}:ReactionConfig"),), all_conditions_by_default=True))
+''')
+
+
+@pytest.mark.slow
+def test_a_scenario_in_one_plugin_file_runs_through_the_cli_runner_and_workers(tmp_path: Path) -> None:
+    (tmp_path / "reaction_task.py").write_text(SCENARIO_PLUGIN)
+    (tmp_path / "study.toml").write_text(textwrap.dedent('''
+        [study]
+        scenario = "reaction"
+        participants = 3
+        plugins = ["reaction_task"]
+
+        [reaction]
+        mean_s = 0.4
+    '''))
+    out = tmp_path / "results"
+    done = _cli(tmp_path, "study.toml", "--jobs", "2", "--quiet", "--out", out)
+    assert done.returncode == 0, done.stderr[-3000:]
+    episodes = pd.read_csv(out / "episodes.csv")
+    assert len(episodes) == 6 and set(episodes.condition) == {"cue", "no_cue"}
+    assert episodes.reaction_s.between(0.25, 0.5).all()
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["config"]["reaction"] == {"mean_s": 0.4} and manifest["metric_names"] == ["reaction_s", "hit"]

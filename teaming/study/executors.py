@@ -73,6 +73,12 @@ def execute_trial(trial_fn: TrialFn, config: Any, trial: PlannedTrial) -> TrialO
     return TrialOutcome(trial, time.perf_counter() - start, metrics, log, sim_steps)
 
 
+def execute_in_worker(config: Any, trial_fn: TrialFn, trial: PlannedTrial) -> TrialOutcome:
+    """``execute_trial`` with the config first: a worker unpickles its arguments in order, and the
+    config's unpickling imports the study's plugins, where a plugin's trial function lives."""
+    return execute_trial(trial_fn, config, trial)
+
+
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
@@ -130,7 +136,7 @@ def _local_outcomes(trial_fn: TrialFn, work: Work, jobs: int) -> Iterator[tuple[
                                initializer=worker_init)
     finished = False
     try:
-        pending = {pool.submit(execute_trial, trial_fn, config, trial): (index, trial)
+        pending = {pool.submit(execute_in_worker, config, trial_fn, trial): (index, trial)
                    for index, (config, trial) in enumerate(work)}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -164,13 +170,13 @@ def _ray_outcomes(trial_fn: TrialFn, work: Work, jobs: int) -> Iterator[tuple[in
         init["runtime_env"] = {"env_vars": {"PYTHONPATH": os.pathsep.join(paths)}}
     ray.init(**init)
     try:
-        remote = ray.remote(num_cpus=1)(execute_trial)
+        remote = ray.remote(num_cpus=1)(execute_in_worker)
         config_refs: dict[int, Any] = {}
         pending = {}
         for index, (config, trial) in enumerate(work):
             if id(config) not in config_refs:
                 config_refs[id(config)] = ray.put(config)
-            pending[remote.remote(trial_fn, config_refs[id(config)], trial)] = (index, trial)
+            pending[remote.remote(config_refs[id(config)], trial_fn, trial)] = (index, trial)
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:

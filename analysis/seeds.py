@@ -16,7 +16,8 @@ from pathlib import Path
 import pandas as pd
 
 from analysis import cli
-from analysis.load import Results, ResultsError, flat_config, load_results
+from analysis.load import Results, ResultsError, load_results
+from teaming.study.results import first_difference
 from analysis.study_analysis import analyse
 from analysis.verdicts import judged_on_the_paper, verdict_table
 from teaming import paper
@@ -25,8 +26,6 @@ TEAMING_COLUMNS = ("min_distance_m", "collision_pct", "collided", "human_duratio
                    "total_duration_s", "idle_s")
 """The columns of the per-seed table of a study the paper's outcomes apply to (the paper's table)."""
 
-SEED_KEY = ("study", "seed")
-"""The one config key in which the folders of one study over several seeds may differ."""
 
 
 def cell(values: pd.Series) -> str:
@@ -40,26 +39,16 @@ def cell(values: pd.Series) -> str:
     return f"{mean:.3g} ({sd:.2g})"
 
 
-def _shown(value: object) -> str:
-    return json.dumps(value)
-
-
 def study_difference(first: Results, other: Results) -> str | None:
     """Where ``other`` is not the same study as ``first`` (its scenario, then the first config key
     that differs, [study] seed apart), as "[section] key: A in the first, B in the second"; None if the same."""
     if first.scenario != other.scenario:
-        return f"[study] scenario: {_shown(first.scenario)} in the first, {_shown(other.scenario)} in the second"
-    # An empty table ({}) is no key of its own here: a key only the other folder has is "missing".
-    a, b = ({k: v for k, v in flat_config(r.manifest).items() if k[1] or v != {}} for r in (first, other))
-    for key in [*a, *(k for k in b if k not in a)]:
-        if key == SEED_KEY:
-            continue
-        if key not in a or key not in b or a[key] != b[key]:
-            section, name = key
-            old = _shown(a[key]) if key in a else "missing"
-            new = _shown(b[key]) if key in b else "missing"
-            return f"[{section}] {name}: {old} in the first, {new} in the second"
-    return None
+        return f"[study] scenario: {json.dumps(first.scenario)} in the first, {json.dumps(other.scenario)} in the second"
+    a, b = ({section: dict(body) for section, body in (r.manifest.get("config") or {}).items()}
+            for r in (first, other))
+    for config in (a, b):
+        config.get("study", {}).pop("seed", None)
+    return first_difference(a, b, labels=("in the first", "in the second"))
 
 
 def check_same_study(studies: Sequence[Results]) -> None:

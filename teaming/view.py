@@ -144,13 +144,13 @@ def load_config(path: Path | None, seed: int | None) -> Any:
             from teaming.study.results import ManifestError, read_manifest
 
             manifest = path / "manifest.json"
-            try:
-                data = read_manifest(path).get("config", {} if manifest.is_file() else None)
-            except ManifestError as exc:
-                raise UserError(str(exc)) from None
-            if data is None:
+            if not manifest.is_file():
                 raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
                                 "results folder)")
+            try:
+                data = read_manifest(path).get("config")
+            except ManifestError as exc:
+                raise UserError(str(exc)) from None
             if not isinstance(data, dict) or not data:
                 raise UserError(f"{manifest}: no readable config (expected a \"config\" table)")
             if seed is not None:

@@ -14,6 +14,7 @@ from typing import Any
 import pandas as pd
 
 import teaming
+from teaming.schema import key_label
 from teaming.study.design import PlannedTrial
 
 class ResultsFolderError(RuntimeError):
@@ -40,30 +41,25 @@ def write_json(path: Path, data: Any) -> None:
     write_atomic(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
 
 
-def _key_label(path: Sequence[str]) -> str:
-    """``("study", "seed")`` -> ``"[study] seed"``; deeper keys join the table name with dots."""
-    if len(path) == 1:
-        return f"[{path[0]}]"
-    return f"[{'.'.join(path[:-1])}] {path[-1]}"
-
-
-def first_difference(folder: Any, now: Any, path: tuple[str, ...] = ()) -> str | None:
+def first_difference(folder: Any, now: Any, path: tuple[str, ...] = (),
+                     labels: tuple[str, str] = ("in the folder", "now")) -> str | None:
     """Where the folder's config first differs from the current one, e.g.
-    ``"[study] participants: 6 in the folder, 2 now"``; None if they are equal."""
+    ``"[study] participants: 6 in the folder, 2 now"`` (``labels`` name the two sides);
+    None if they are equal."""
     if isinstance(folder, dict) and isinstance(now, dict):
         for key in sorted(set(folder) | set(now), key=str):
             sub = (*path, str(key))
             if key not in folder or key not in now:
                 old = json.dumps(folder[key]) if key in folder else "missing"
                 new = json.dumps(now[key]) if key in now else "missing"
-                return f"{_key_label(sub)}: {old} in the folder, {new} now"
-            found = first_difference(folder[key], now[key], sub)
+                return f"{key_label(sub)}: {old} {labels[0]}, {new} {labels[1]}"
+            found = first_difference(folder[key], now[key], sub, labels)
             if found:
                 return found
         return None
     if folder != now:
-        where = _key_label(path) if path else "the config"
-        return f"{where}: {json.dumps(folder)} in the folder, {json.dumps(now)} now"
+        where = key_label(path) if path else "the config"
+        return f"{where}: {json.dumps(folder)} {labels[0]}, {json.dumps(now)} {labels[1]}"
     return None
 
 

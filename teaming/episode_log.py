@@ -62,9 +62,6 @@ class EpisodeLog:
         self.n_boxes = n_boxes
         self.rows: list[TickRow] = []
 
-    def __len__(self) -> int:
-        return len(self.rows)
-
     def append(self, row: TickRow) -> None:
         """Keep one tick's row."""
         self.rows.append(row)

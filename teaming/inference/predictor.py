@@ -82,6 +82,10 @@ class GoalPredictor:
         self._single_targets = (
             [tuple(t) for t in self._targets.targets_m[:, 0, :].tolist()]
             if self._targets.max_targets == 1 and self._targets.dim == 3 else None)
+        # the closed-form cost's constants, once: (far slope, curvature, constant, near slope)
+        curvature = cost.weight * cost.linear_slope / (2.0 * cost.delta_m)
+        self._cost_terms = (cost.far_slope, curvature, 0.5 * cost.weight * cost.linear_slope * cost.delta_m,
+                            2.0 * curvature)
         self.reset()
 
     # -- state ---------------------------------------------------------------
@@ -218,10 +222,7 @@ class GoalPredictor:
         numbers (a test checks it bit for bit), without numpy's per-call overhead on
         (2, n_goals) arrays."""
         cost = self._cost
-        far_slope = cost.far_slope
-        curvature = cost.weight * cost.linear_slope / (2.0 * cost.delta_m)
-        constant = 0.5 * cost.weight * cost.linear_slope * cost.delta_m
-        near_slope = 2.0 * curvature
+        far_slope, curvature, constant, near_slope = self._cost_terms
         delta_m, step_m, scale = cost.delta_m, cost.step_m, self._scale
         before = x.tolist()
         after = [a + b for a, b in zip(before, u.tolist())]

@@ -375,9 +375,8 @@ def world_for_trial(scene: SceneConfig, robot: RobotConfig = RobotConfig(), gui:
             return world
         world._disconnect()
     world = World(scene, robot, gui, human, control_hz=control_hz)
-    if not world._pooled:
-        world._pooled = True
-        _register_exit_once()
+    world._pooled = True
+    _register_exit_once()
     return world
 
 

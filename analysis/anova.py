@@ -196,15 +196,24 @@ def anova_table(
 POSTHOC_COLUMNS = ["metric", "A", "B", "mean_A", "mean_B", "lower", "T", "dof", "p_unc", "p_corr", "significant", "hedges"]
 
 
-def _posthoc_rows(data: MetricData, alpha: float) -> list[dict]:
+def pair_rows(data: MetricData, alpha: float) -> list[dict]:
+    """Paired t-tests (pingouin ``pairwise_tests``, Holm over the pairs) between the columns of ``data``.
+
+    One row per pair (keys :data:`POSTHOC_COLUMNS`); two identical columns get p = 1,
+    one pair is left uncorrected.
+    """
     wide = data.wide
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         pairs = _pingouin().pairwise_tests(
             data=_long(wide), dv="value", within="condition", subject="participant", padjust="holm"
         )
+    for column in ("T", "p_unc", "hedges"):
+        if column not in pairs:  # pingouin leaves them out when the only pair is two identical columns
+            pairs[column] = math.nan
     p_unc = pairs["p_unc"].to_numpy(float).copy()
     identical = np.array([bool(np.all(wide[a] == wide[b])) for a, b in zip(pairs["A"], pairs["B"])])
+    t_stat = np.where(identical, 0.0, pairs["T"].to_numpy(float))
     # One pair (two conditions) needs no correction, and pingouin then gives no p_corr.
     p_corr = pairs["p_corr"].to_numpy(float) if "p_corr" in pairs else p_unc.copy()
     if identical.any() and len(p_unc) > 1:
@@ -220,7 +229,7 @@ def _posthoc_rows(data: MetricData, alpha: float) -> list[dict]:
         rows.append(
             {
                 "metric": data.metric, "A": str(a), "B": str(b), "mean_A": mean_a, "mean_B": mean_b, "lower": lower,
-                "T": float(pairs["T"].iloc[i]), "dof": float(pairs["dof"].iloc[i]), "p_unc": float(p_unc[i]),
+                "T": float(t_stat[i]), "dof": float(pairs["dof"].iloc[i]), "p_unc": float(p_unc[i]),
                 "p_corr": float(p_corr[i]), "significant": bool(p_corr[i] < alpha),
                 "hedges": float(pairs["hedges"].iloc[i]),
             }
@@ -242,5 +251,5 @@ def posthoc_table(
     rows: list[dict] = []
     for _, row in anova.iterrows():
         if row["status"] in TESTED and row["significant"]:
-            rows += _posthoc_rows(metric_data(episodes, row["metric"], conditions), alpha)
+            rows += pair_rows(metric_data(episodes, row["metric"], conditions), alpha)
     return pd.DataFrame(rows, columns=POSTHOC_COLUMNS)

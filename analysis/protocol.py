@@ -18,7 +18,7 @@ from typing import Sequence
 
 import pandas as pd
 
-from analysis.anova import NO_EFFECT, TESTED, anova_table, metric_data, posthoc_table, summary_table
+from analysis.anova import NO_EFFECT, TESTED, anova_table, metric_data, pair_rows, posthoc_table, summary_table
 from analysis.equivalence import MARGINS, paired_power, tost_pairs
 from teaming import paper
 
@@ -151,13 +151,12 @@ OTHER_COLUMNS = ["condition", "metric", "versus", "n", "mean_condition", "mean_v
 def other_conditions(episodes: pd.DataFrame, conditions: Sequence[str], measures: str,
                      alpha: float = paper.ALPHA) -> pd.DataFrame:
     """Every condition of ``conditions`` beyond :data:`PAPER_CONDITIONS` against each of the three,
-    on the numeric outcome columns of measure set ``measures``: paired t-tests (scipy
-    ``ttest_rel``) on the participants with both trials, Holm-corrected over the three
-    comparisons of one condition and column (fluency columns without the excluded
-    participants). Columns :data:`OTHER_COLUMNS`; empty when there is no other condition.
+    on the numeric outcome columns of measure set ``measures``: the paired t-test of
+    :func:`analysis.anova.pair_rows` on the participants with both trials, Holm-corrected
+    over the three comparisons of one condition and column (fluency columns without the
+    excluded participants). Columns :data:`OTHER_COLUMNS`; empty when there is no other condition.
     """
     import pingouin
-    from scipy import stats
 
     measure_set = paper.MEASURE_SETS[measures]
     others = [c for c in conditions if c not in PAPER_CONDITIONS]
@@ -170,20 +169,21 @@ def other_conditions(episodes: pd.DataFrame, conditions: Sequence[str], measures
             if column not in frame.columns or pd.api.types.is_bool_dtype(frame[column]) or metric == "collided":
                 continue
             data = frame[~frame["participant"].isin(excluded)] if measure_set.excludes(metric) else frame
-            wide = data.pivot(index="participant", columns="condition", values=column).astype(float)
             block = []
             for versus in PAPER_CONDITIONS:
-                if other not in wide or versus not in wide:
+                if not {other, versus} <= set(data["condition"]):
                     continue
-                pair = wide[[other, versus]].dropna()
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    t, p = stats.ttest_rel(pair[other], pair[versus]) if len(pair) > 1 else (math.nan, math.nan)
-                if len(pair) > 1 and (pair[other] == pair[versus]).all():
-                    t, p = 0.0, 1.0
-                block.append({"condition": other, "metric": column, "versus": versus, "n": len(pair),
-                              "mean_condition": float(pair[other].mean()), "mean_versus": float(pair[versus].mean()),
-                              "difference": float((pair[other] - pair[versus]).mean()), "T": float(t), "p_unc": float(p)})
+                pair = metric_data(data, column, [other, versus])
+                if len(pair.wide.columns) < 2 or len(pair.wide) < 2:
+                    test = {"T": math.nan, "p_unc": math.nan}
+                else:
+                    test = pair_rows(pair, alpha)[0]
+                block.append({"condition": other, "metric": column, "versus": versus, "n": len(pair.wide),
+                              "mean_condition": float(pair.wide[other].mean()) if other in pair.wide else math.nan,
+                              "mean_versus": float(pair.wide[versus].mean()) if versus in pair.wide else math.nan,
+                              "difference": float((pair.wide[other] - pair.wide[versus]).mean())
+                              if len(pair.wide.columns) == 2 else math.nan,
+                              "T": float(test["T"]), "p_unc": float(test["p_unc"])})
             p_unc = [r["p_unc"] for r in block]
             finite = [i for i, p in enumerate(p_unc) if not math.isnan(p)]
             corrected = pingouin.multicomp([p_unc[i] for i in finite], method="holm")[1] if finite else []

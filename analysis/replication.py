@@ -47,8 +47,8 @@ def mean_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> tu
     mean = float(x.mean())
     if x.size < 2:
         return mean, math.nan, math.nan
-    half = float(t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
-    return mean, mean - half, mean + half
+    low, high = t.interval(confidence, x.size - 1, loc=mean, scale=x.std(ddof=1) / math.sqrt(x.size))
+    return mean, float(low), float(high)
 
 
 @dataclass(frozen=True)

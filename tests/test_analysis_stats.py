@@ -174,6 +174,16 @@ def test_identical_conditions_in_posthoc_count_as_no_difference() -> None:
     assert pairs.loc[("fixed", "plan"), "significant"]
 
 
+def test_a_single_pair_of_identical_conditions_is_no_difference() -> None:
+    # pingouin leaves T and p out altogether when its only pair is two identical columns.
+    from analysis.anova import metric_data, pair_rows
+
+    conditions = ("policy_fast", "plan")
+    (row,) = pair_rows(metric_data(frame(np.zeros((10, 2)), conditions), "y", conditions), 0.05)
+    assert (row["A"], row["B"], row["T"], row["p_unc"], row["p_corr"]) == ("policy_fast", "plan", 0.0, 1.0, 1.0)
+    assert not row["significant"] and row["lower"] == ""
+
+
 def test_same_value_per_participant_is_no_effect() -> None:
     conditions = ("a", "b", "c")
     y = np.repeat(np.arange(5.0)[:, None], 3, axis=1)

@@ -71,7 +71,14 @@ def tool_frame(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: Arr
                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``(position (3,) m, rotation (3, 3))`` of ``side``'s control point's link frame in the
     world: columns are the plate's x, the approach axis and the tool axis."""
-    plate = wam_frames(side, joint_positions_rad)[7]
+    return frame_from_frames(side, wam_frames(side, joint_positions_rad), point_in_plate_m)
+
+
+def frame_from_frames(side: Side, frames: NDArray[np.float64], point_in_plate_m: ArrayLike | None = None,
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`tool_frame` from ``side``'s DH frames (8, 4, 4) (``wam_frames``), computed once for
+    both the pose and the Jacobian (:func:`jacobian_from_frames`)."""
+    plate = frames[7]
     point = TOOL_OFFSETS_M[side] if point_in_plate_m is None else np.asarray(point_in_plate_m, dtype=float)
     return plate[:3, 3] + plate[:3, :3] @ point, plate[:3, :3] @ TOOL_FRAME_IN_FLANGE
 
@@ -80,7 +87,12 @@ def tool_jacobian(side: Side, joint_positions_rad: ArrayLike, point_in_plate_m: 
                   ) -> NDArray[np.float64]:
     """Geometric Jacobian of ``side``'s control point (or ``point_in_plate_m``), shape (6, 7):
     linear rows (m/rad), then angular rows, world frame."""
-    frames = wam_frames(side, joint_positions_rad)
+    return jacobian_from_frames(side, wam_frames(side, joint_positions_rad), point_in_plate_m)
+
+
+def jacobian_from_frames(side: Side, frames: NDArray[np.float64], point_in_plate_m: ArrayLike | None = None,
+                         ) -> NDArray[np.float64]:
+    """:func:`tool_jacobian` from ``side``'s DH frames (8, 4, 4) (``wam_frames``)."""
     local = TOOL_OFFSETS_M[side] if point_in_plate_m is None else np.asarray(point_in_plate_m, dtype=float)
     point = frames[7, :3, 3] + frames[7, :3, :3] @ local
     axes, origins = frames[:7, :3, 2], frames[:7, :3, 3]

@@ -71,9 +71,10 @@ class PoseTargets:
 
     def rotation_vectors(self, rotation: NDArray[np.float64]) -> NDArray[np.float64]:
         """World-frame rotation vector of ``R_target R^T`` (the turn from ``rotation`` to each
-        target) for every slot, ``(n_goals, K, 3)``; its norm is the rotation angle in rad."""
+        target) for every slot, ``(n_goals, K, 3)``; its norm is the rotation angle in rad
+        (products of rotation matrices: ``assume_valid``, as in :func:`turn_vectors`)."""
         relative = self.rotations @ rotation.T
-        flat = Rotation.from_matrix(relative.reshape(-1, 3, 3)).as_rotvec()
+        flat = Rotation.from_matrix(relative.reshape(-1, 3, 3), assume_valid=True).as_rotvec()
         return flat.reshape(self.n_goals, self.max_targets, 3)
 
 
@@ -94,8 +95,12 @@ def pose_distances(position_m: ArrayLike, rotation: ArrayLike, targets: PoseTarg
 
 
 def turn_vectors(rotation: NDArray[np.float64], targets: NDArray[np.float64]) -> NDArray[np.float64]:
-    """World-frame rotation vectors of ``targets[i] R^T`` for ``targets`` ``(n, 3, 3)``, ``(n, 3)``."""
-    return Rotation.from_matrix(targets @ rotation.T).as_rotvec()
+    """World-frame rotation vectors of ``targets[i] R^T`` for ``targets`` ``(n, 3, 3)``, ``(n, 3)``.
+
+    ``rotation`` and ``targets`` are rotation matrices (orthonormal to rounding), so their
+    products are too: scipy's orthogonalisation is skipped (``assume_valid``, 6x faster per
+    call; this runs twice a tick)."""
+    return Rotation.from_matrix(targets @ rotation.T, assume_valid=True).as_rotvec()
 
 
 def integrate_twist(position_m: NDArray[np.float64], rotation: NDArray[np.float64],

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from teaming.assets import urdf_path
 from teaming.schema import Range, check_fields, param
 from teaming.sim.herb_geometry import HERB_JOINT_SPEED_LIMITS_RAD_S, PALM_CENTRE_IN_FLANGE_M, TOOL_OFFSETS_M
-from teaming.sim.kinematics import tool_frame, tool_jacobian
+from teaming.sim.kinematics import frame_from_frames, jacobian_from_frames, tool_frame, wam_frames
 from teaming.sim.robot import Herb
 from teaming.sim.velocity_control import (
     joint_velocity_bounds,
@@ -246,12 +246,15 @@ class TwistArm:
         self._sync()
 
     def _update_pose(self) -> None:
-        self.position_m, self.rotation = tool_frame(SIDE, self.q, self.point)
+        # the DH frames of q, kept for the next period's Jacobian (the same q until command())
+        self._frames = wam_frames(SIDE, self.q)
+        self.position_m, self.rotation = frame_from_frames(SIDE, self._frames, self.point)
 
     def _sync(self) -> None:
         if self.herb is not None:
-            for index, value in zip(self.herb.right.joint_indices, self.q):
-                pybullet.resetJointState(self.herb.body_id, index, float(value), 0.0, physicsClientId=self.client)
+            indices = list(self.herb.right.joint_indices)
+            pybullet.resetJointStatesMultiDof(self.herb.body_id, indices, [[float(v)] for v in self.q],
+                                              targetVelocities=[[0.0]] * len(indices), physicsClientId=self.client)
 
     def joint_velocities(self, twist: NDArray[np.float64]) -> NDArray[np.float64]:
         """The joint velocities (7,) rad/s this period for ``twist`` (6,): DLS on the 6-row
@@ -270,7 +273,7 @@ class TwistArm:
         dt = c.control_dt_s
         low, high = joint_velocity_bounds(self.q, self.lower, self.upper, self.speeds,
                                           c.joint_acceleration_limit_rad_s2, dt)
-        return twist_joint_velocities(tool_jacobian(SIDE, self.q, self.point), twist,
+        return twist_joint_velocities(jacobian_from_frames(SIDE, self._frames, self.point), twist,
                                       c.posture_gain_per_s * (self.start - self.q), self.qdot, low, high,
                                       c.dls_damping, c.joint_acceleration_limit_rad_s2 * dt)
 

@@ -21,7 +21,7 @@ import pandas as pd
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Paragraph, Table, to_markdown
 from analysis.load import ResultsError, read_manifest
-from analysis.replicate import read_records, study_folders
+from analysis.replicates_folder import read_records, study_folders
 from analysis.replication import replication_table
 from teaming import paper
 from teaming.arguments import OneLineParser

@@ -12,7 +12,6 @@ Reads ``episodes.csv`` and the manifests only, never the per-tick logs.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -22,67 +21,12 @@ import pandas as pd
 
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Paragraph, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
+from analysis.load import FINISHED_STATUS, ResultsError
 from analysis.protocol import PAPER_CONDITIONS
-from analysis.replication import StudyRecord, exclusion_summary, others_table, replication_table, study_record
-from analysis.verdicts import judged_on_the_paper
+from analysis.replicates_folder import read_records, study_folders
+from analysis.replication import StudyRecord, exclusion_summary, others_table, replication_table
 from teaming import paper
 from teaming.arguments import OneLineParser
-
-INDEX_FILE = "replicates.json"
-"""The parent's list of its studies (written by ``teaming.study.replicates``)."""
-
-
-def study_folders(parent: Path) -> list[Path]:
-    """The K study folders ``replicates.json`` lists, in replicate order; ResultsError (one line) if
-    ``parent`` is missing or is not a replicates parent."""
-    if not parent.is_dir():
-        raise ResultsError(f"{parent}: no such folder (expected a replicates parent written by "
-                           "python -m teaming.run --replicates K)")
-    index = parent / INDEX_FILE
-    if not index.exists():
-        raise ResultsError(f"{parent}: not a replicates parent (no {INDEX_FILE}; expected a folder written by "
-                           "python -m teaming.run --replicates K)")
-    try:
-        studies = json.loads(index.read_text())["studies"]
-        return [parent / str(s["folder"]) for s in studies]
-    except (OSError, ValueError, KeyError, TypeError):
-        raise ResultsError(f"{index}: unreadable (expected the JSON that teaming.run --replicates writes, "
-                           "with a 'studies' list of folders)") from None
-
-
-def _status(folder: Path) -> str:
-    if not (folder / "manifest.json").exists():
-        return "missing"
-    try:
-        return str(read_manifest(folder).get("status", "unknown"))
-    except ResultsError:
-        return "unreadable"
-
-
-def read_records(parent: Path, alpha: float, progress: bool = True) -> tuple[list[StudyRecord], dict[str, int]]:
-    """The records of the complete studies under ``parent`` and {status: count} of the studies left out."""
-    from tqdm import tqdm
-
-    statuses = [(folder, _status(folder)) for folder in study_folders(parent)]
-    left_out: dict[str, int] = {}
-    for _, status in statuses:
-        if status != FINISHED_STATUS:
-            left_out[status] = left_out.get(status, 0) + 1
-    complete = [folder for folder, status in statuses if status == FINISHED_STATUS]
-    if not complete:
-        shown = ", ".join(f"{n} {s}" for s, n in left_out.items()) or "none listed"
-        raise ResultsError(f"{parent}: no complete study ({shown}); expected at least one whose manifest "
-                           f"status is {FINISHED_STATUS!r}")
-    records = []
-    for folder in tqdm(complete, desc="studies", unit="study", disable=not progress):
-        results = load_results(folder)
-        if not judged_on_the_paper(results):
-            raise ResultsError(f"{folder}: scenario {results.scenario!r}: the paper's teaming outcomes do not "
-                               "apply (expected a gift-wrap study)")
-        records.append(study_record(results, alpha))
-    return records, left_out
-
 
 def _interval(value: float, low: float, high: float) -> str:
     if math.isnan(value):

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from analysis.populations import population_table
-from analysis.replicate import read_records
+from analysis.replicates_folder import read_records
 from analysis.replication import replication_table
 from analysis_synthetic import assert_one_line_error, episodes_frame, run, with_paper_measures, write_replicates
 from teaming import paper

@@ -1,0 +1,71 @@
+"""Reading a replicates parent: the studies ``python -m teaming.run --replicates K`` wrote, and their records.
+
+A parent's ``replicates.json`` lists its K studies, each a results folder. :func:`read_records`
+judges every complete one (:func:`analysis.replication.study_record`) and counts the rest by
+status. Shared by the command lines that pool replicated studies (``analysis.replicate``,
+``analysis.populations``).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
+from analysis.replication import StudyRecord, study_record
+from analysis.verdicts import judged_on_the_paper
+
+INDEX_FILE = "replicates.json"
+"""The parent's list of its studies (written by ``teaming.study.replicates``)."""
+
+
+def study_folders(parent: Path) -> list[Path]:
+    """The K study folders ``replicates.json`` lists, in replicate order; ResultsError (one line) if
+    ``parent`` is missing or is not a replicates parent."""
+    if not parent.is_dir():
+        raise ResultsError(f"{parent}: no such folder (expected a replicates parent written by "
+                           "python -m teaming.run --replicates K)")
+    index = parent / INDEX_FILE
+    if not index.exists():
+        raise ResultsError(f"{parent}: not a replicates parent (no {INDEX_FILE}; expected a folder written by "
+                           "python -m teaming.run --replicates K)")
+    try:
+        studies = json.loads(index.read_text())["studies"]
+        return [parent / str(s["folder"]) for s in studies]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ResultsError(f"{index}: unreadable (expected the JSON that teaming.run --replicates writes, "
+                           "with a 'studies' list of folders)") from None
+
+
+def folder_status(folder: Path) -> str:
+    """A study folder's manifest status: 'missing' without a manifest, 'unreadable' when it cannot be read."""
+    if not (folder / "manifest.json").exists():
+        return "missing"
+    try:
+        return str(read_manifest(folder).get("status", "unknown"))
+    except ResultsError:
+        return "unreadable"
+
+
+def read_records(parent: Path, alpha: float, progress: bool = True) -> tuple[list[StudyRecord], dict[str, int]]:
+    """The records of the complete studies under ``parent`` and {status: count} of the studies left out."""
+    from tqdm import tqdm
+
+    statuses = [(folder, folder_status(folder)) for folder in study_folders(parent)]
+    left_out: dict[str, int] = {}
+    for _, status in statuses:
+        if status != FINISHED_STATUS:
+            left_out[status] = left_out.get(status, 0) + 1
+    complete = [folder for folder, status in statuses if status == FINISHED_STATUS]
+    if not complete:
+        shown = ", ".join(f"{n} {s}" for s, n in left_out.items()) or "none listed"
+        raise ResultsError(f"{parent}: no complete study ({shown}); expected at least one whose manifest "
+                           f"status is {FINISHED_STATUS!r}")
+    records = []
+    for folder in tqdm(complete, desc="studies", unit="study", disable=not progress):
+        results = load_results(folder)
+        if not judged_on_the_paper(results):
+            raise ResultsError(f"{folder}: scenario {results.scenario!r}: the paper's teaming outcomes do not "
+                               "apply (expected a gift-wrap study)")
+        records.append(study_record(results, alpha))
+    return records, left_out

@@ -1,7 +1,9 @@
 """Which factors move the paper's outcomes: ``python -m analysis.sensitivity [CONFIG] [options]``.
 
-A global sensitivity analysis of the study CONFIG over a declared table of factors
-(``teaming.study.sensitivity.DEFAULT_FACTORS``; ``--list-factors`` prints it):
+A global sensitivity analysis of the study CONFIG over a declared table of factors, picked by its
+``[study] scenario`` (:mod:`analysis.sensitivity_screens`): gift wrap's
+``teaming.study.sensitivity.DEFAULT_FACTORS``, or a teleop task's operator table
+(``teaming.study.sensitivity.operator_table``); ``--list-factors`` prints it.
 Morris elementary effects screen every factor, then Sobol indices (first and total
 order) are estimated for the ``--top K`` most influential. SALib draws the designs
 and computes the indices. Every sample point is a study of CONFIG with the factors
@@ -11,7 +13,8 @@ a rerun with the same options resumes (complete points are skipped). Writes
 ``OUT/design.json``, ``OUT/<stage>/outcomes.csv`` (the factors and outcomes of every
 point), ``OUT/sensitivity.csv`` (one row per factor and outcome) and
 ``OUT/figures/tornado-<outcome>.png``. The outcomes are defined in
-:mod:`analysis.sensitivity_effects`; the method is in docs/sensitivity.md.
+:mod:`analysis.sensitivity_effects` (gift wrap) and :mod:`analysis.sensitivity_teleop`; the method
+is in docs/sensitivity.md.
 
 Exit status: 0 done, 1 some trial failed (its point counts as missing), 2 a mistake
 in the options or the config (one line, before any study runs), 130 interrupted.
@@ -31,15 +34,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from analysis.protocol import PAPER_CONDITIONS
-from analysis.sensitivity_effects import EFFECTS, OUTCOME_NAMES, point_outcomes
 from analysis.sensitivity_indices import morris_table, sensitivity_table, sobol_table, top_factors, tornado
+from analysis.sensitivity_screens import Screen, check_names, screen_for
 from teaming.arguments import OneLineParser, integer, positive_integer
 from teaming.config import ConfigError, experiment_to_dict, load_experiment
 from teaming.study import ExecutorUnavailable, ResultsFolderError, TrialFn, default_jobs
 from teaming.study.results import now_utc
 from teaming.study.sensitivity import (
-    DEFAULT_FACTORS, MORRIS_LEVELS, Factor, FactorError, analysis_seeds, check_factors, factor_record,
+    MORRIS_LEVELS, Factor, FactorError, analysis_seeds, check_factors, factor_record,
     morris_samples, open_design, problem, run_points, select_factors, sobol_samples, stage_record, what_moves,
 )
 
@@ -112,46 +114,48 @@ def _error(message: str) -> int:
     return 2
 
 
-def _prepare(args: argparse.Namespace) -> tuple[Any, tuple[Factor, ...]]:
-    """The config and the factors; ValueError (one line) for any mistake in them."""
+def _prepare(args: argparse.Namespace) -> tuple[Any, Screen, tuple[Factor, ...]]:
+    """The config, its scenario's screen and the factors; ValueError (one line) for any mistake in them."""
     try:
         config = load_experiment(args.config, {"study": {"participants": args.participants}}
                                  if args.participants is not None else None)
     except FileNotFoundError:
         raise ValueError(f"{args.config}: no such experiment file; expected a TOML file or a bundled name") from None
-    if config.study.scenario != "gift_wrap":
-        raise ValueError(f"[study] scenario = {config.study.scenario!r}: the paper's teaming outcomes need "
-                         "'gift_wrap'")
-    missing = [c for c in PAPER_CONDITIONS if c not in config.study.conditions]
+    screen = screen_for(config.study.scenario)
+    missing = [c for c in screen.conditions if c not in config.study.conditions]
     if missing:
         raise ValueError(f"[study] conditions = {list(config.study.conditions)!r}: expected the paper's "
-                         f"{', '.join(PAPER_CONDITIONS)} (missing {', '.join(missing)})")
+                         f"{', '.join(screen.conditions)} (missing {', '.join(missing)})")
     if args.seed is not None and not 0 <= args.seed < 2**32:
         raise ValueError(f"--seed {args.seed}: expected an integer in [0, 2**32)")
-    factors = select_factors(DEFAULT_FACTORS, args.factors)
+    check_names(screen, args.factors)
+    factors = select_factors(screen.factors, args.factors)
     if not args.list_factors and not args.no_sobol and args.top > len(factors):
         raise ValueError(f"--top {args.top}: expected at most the {len(factors)} factors screened")
-    return config, factors
+    return config, screen, factors
 
 
-def _outcomes(factors: Sequence[Factor], samples: np.ndarray, folders: Sequence[Path], out: Path) -> pd.DataFrame:
+def _outcomes(screen: Screen, factors: Sequence[Factor], samples: np.ndarray, folders: Sequence[Path],
+              out: Path) -> pd.DataFrame:
     """Every point's outcomes; ``out`` (a stage's outcomes.csv) gets them beside the factor values."""
-    table = pd.DataFrame([point_outcomes(folder) for folder in folders], columns=list(OUTCOME_NAMES))
+    table = pd.DataFrame([screen.point_outcomes(folder) for folder in folders], columns=list(screen.outcome_names))
     frame = pd.DataFrame(samples, columns=[f.name for f in factors])
     pd.concat([pd.DataFrame({"point": [f.name for f in folders]}), frame, table], axis=1).to_csv(out, index=False)
     return table
 
 
-def _stage(args: argparse.Namespace, config: Any, factors: Sequence[Factor], samples: np.ndarray, name: str,
-           study_seed: int, trial_fn: TrialFn | None) -> tuple[pd.DataFrame, int]:
+def _stage(args: argparse.Namespace, config: Any, screen: Screen, factors: Sequence[Factor], samples: np.ndarray,
+           name: str, study_seed: int, trial_fn: TrialFn | None) -> tuple[pd.DataFrame, int]:
     sweep = run_points(config, factors, samples, args.out / name, study_seed=study_seed, trial_fn=trial_fn,
                        jobs=args.jobs, executor=args.executor, progress=not args.quiet, desc=name)
-    return _outcomes(factors, samples, sweep.folders, args.out / name / "outcomes.csv"), len(sweep.failed)
+    return _outcomes(screen, factors, samples, sweep.folders, args.out / name / "outcomes.csv"), len(sweep.failed)
 
 
 def analyse(args: argparse.Namespace, config: Any, factors: tuple[Factor, ...],
-            trial_fn: TrialFn | None = None) -> int:
-    """Run both stages into ``args.out`` and write the tables and figures; the exit status."""
+            trial_fn: TrialFn | None = None, screen: Screen | None = None) -> int:
+    """Run both stages into ``args.out`` and write the tables and figures; the exit status. ``screen``
+    defaults to the config's scenario's."""
+    screen = screen or screen_for(config.study.scenario)
     seeds = analysis_seeds(args.seed if args.seed is not None else config.study.seed)
     records = [factor_record(f, config) for f in factors]
     samples = morris_samples(factors, args.trajectories, seeds.morris)
@@ -160,28 +164,27 @@ def analyse(args: argparse.Namespace, config: Any, factors: tuple[Factor, ...],
               "morris": stage_record(factors, samples, records, trajectories=args.trajectories,
                                      num_levels=MORRIS_LEVELS, sampler_seed=seeds.morris)}
     open_design(args.out, design)
-    outcomes, failed = _stage(args, config, factors, samples, "morris", seeds.study, trial_fn)
+    outcomes, failed = _stage(args, config, screen, factors, samples, "morris", seeds.study, trial_fn)
     morris = morris_table(problem(factors), samples, outcomes, seeds.morris)
     sobol = None
     if not args.no_sobol:
-        chosen = top_factors(morris, [e.name for e in EFFECTS], args.top)
+        chosen = top_factors(morris, list(screen.effects), args.top)
         top = tuple(f for name in chosen for f in factors if f.name == name)
         sobol_x = sobol_samples(top, args.sobol_samples, seeds.sobol)
         open_design(args.out, {"sobol": stage_record(top, sobol_x, [factor_record(f, config) for f in top],
                                                      base_samples=args.sobol_samples, sampler_seed=seeds.sobol,
                                                      chosen_by="largest relative Morris mu* over the effects")})
-        sobol_y, sobol_failed = _stage(args, config, top, sobol_x, "sobol", seeds.study, trial_fn)
+        sobol_y, sobol_failed = _stage(args, config, screen, top, sobol_x, "sobol", seeds.study, trial_fn)
         failed += sobol_failed
         sobol = sobol_table(problem(top), sobol_y, seeds.sobol)
     table = sensitivity_table(morris, sobol)
     table.to_csv(args.out / "sensitivity.csv", index=False)
     figures = args.out / "figures"
     figures.mkdir(exist_ok=True)
-    units = {e.name: (e.unit, e.definition) for e in EFFECTS}
-    for name in OUTCOME_NAMES:
-        unit, definition = units.get(name, ("0/1", f"the paper's outcome {name.rpartition('_')[2]} reproduced"))
+    for name in screen.outcome_names:
+        unit, definition = screen.describe(name)
         tornado(table, name, figures / f"tornado-{name}.png", unit, f"{name}: {definition}")
-    print(f"wrote sensitivity.csv and {len(OUTCOME_NAMES)} tornado figures in {args.out} "
+    print(f"wrote sensitivity.csv and {len(screen.outcome_names)} tornado figures in {args.out} "
           f"({len(samples)} Morris points" + (f", {len(sobol_y)} Sobol points" if sobol is not None else "") + ")")
     if failed:
         print(f"{PROG}: {failed} point studies had failed trials (their points count as missing); the tracebacks "
@@ -210,7 +213,7 @@ def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> 
 
     import_pybullet_quietly()
     try:
-        config, factors = _prepare(args)
+        config, screen, factors = _prepare(args)
         if args.list_factors:
             return _list(config, factors)
         check_factors(factors, config)
@@ -220,7 +223,7 @@ def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> 
     args.out = args.out or Path("results") / f"sensitivity-{config.study.name}-{seed}"
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        return analyse(args, config, factors, trial_fn)
+        return analyse(args, config, factors, trial_fn, screen)
     except (ResultsFolderError, ExecutorUnavailable, FactorError) as exc:
         return _error(str(exc))
     except KeyboardInterrupt:

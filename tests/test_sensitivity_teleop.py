@@ -209,3 +209,13 @@ def test_without_the_per_object_columns_the_grasping_verdicts_are_not_testable()
     out = episode_outcomes(_grasping_frame(with_objects=False), "grasping")
     assert out["g1_total_time_s"] > 0
     assert math.isnan(out["reproduced_G1"]) and math.isnan(out["reproduced_G2"])
+
+
+def test_docs_list_every_operator_factor_and_every_teleop_effect() -> None:
+    doc = (REPO / "docs" / "sensitivity.md").read_text()
+    assert "## Operator factors (teleoperation)" in doc
+    for factor in ALL_FACTORS.values():
+        assert f"| `{factor.name}` | `[{factor.section}] {factor.field}` |" in doc, factor.name
+    for study in ("grasping", "feeding"):
+        for effect in teleop_effects(study):
+            assert f"| `{effect.name}` | {study} |" in doc, effect.name

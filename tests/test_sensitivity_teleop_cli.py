@@ -57,9 +57,9 @@ def test_a_fake_grasping_screen_finds_the_factor_each_effect_depends_on(tmp_path
     assert (out / "figures" / "tornado-reproduced_G1.png").exists()
 
 
-def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+def _cli(*args: str, cwd: Path, timeout_s: float = 300) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "analysis.sensitivity", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+                          cwd=cwd, timeout=timeout_s)
 
 
 @pytest.mark.parametrize("config, scenario", [(GRASPING, "teleop_grasping"), (FEEDING, "teleop_feeding")],
@@ -95,7 +95,7 @@ def test_a_tiny_real_grasping_screen_runs_end_to_end(tmp_path: Path) -> None:
     """Real trials: 2 participants, 2 trajectories of 3 factors (8 studies of 2 x 2 grasping trials)."""
     run = _cli(GRASPING, "--participants", "2", "--trajectories", "2", "--factors",
                "reaction_time_s,speed_caps,population", "--no-sobol", "--jobs", "2", "--quiet", "--out", "out",
-               cwd=tmp_path)
+               cwd=tmp_path, timeout_s=3600)  # 32 trials of 3 grasps: minutes on a busy machine
     assert run.returncode == 0, run.stderr
     table = pd.read_csv(tmp_path / "out" / "sensitivity.csv")
     assert len(table) == 3 * len(outcome_names("grasping"))

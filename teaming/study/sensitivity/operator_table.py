@@ -63,8 +63,8 @@ COMMON_FACTORS: tuple[Factor, ...] = (
     Factor("weight_fights_it", "operator.weight_fights_it", 0.0, 0.45, "weight", _WEIGHT),
     # [assist] the robot's prediction and speeds
     Factor("prediction_scale", "assist.prediction_scale", 1.0, 32.0, "-",
-           "[prior]; from the default 1.0 to the top of the small maximum-likelihood fit's 25-32 "
-           "(docs/teleop.md, 'The predictor's temperature')"),
+           "[prior]; from the scenario's 1.0 (grasping's) to about three times feeding's maximum-likelihood "
+           "10.2 (docs/teleop.md, 'The predictor's temperature'; grasping's fit has no finite optimum)"),
     Factor("speed_caps", "assist.speed_caps", 0.0, 1.0, "-",
            "docs/teleop.md, 'Assistance speed caps': the user's full deflection, or the authors' released code's",
            choices=SPEED_CAPS),

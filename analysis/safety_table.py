@@ -1,0 +1,227 @@
+"""The safety evaluation's table: ``python -m analysis.safety_table DIR`` (DIR from tools/safety_study.py).
+
+Scheduler x scene -> studies, trials, contact trials, trials under 8 cm (on the paper's
+measure, the tracked hand joint on participants not excluded for tracking, and on the
+exact one), robot time ratio to ``fixed``, human idle time, time in protective stop and
+SSM violations; then, per scene, whether the fast safe scheduler meets issue 20's goals
+and by how much it misses those it does not. Writes ``safety_table.csv``,
+``safety_goals.csv`` and ``safety_table.md`` into DIR (or ``--out``). Reads the
+manifests and ``episodes.csv`` of the complete studies only (docs/safety.md, "The
+replicated evaluation").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from analysis import cli
+from analysis.document import Heading, Paragraph, Table, to_markdown
+from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
+from analysis.replicate import study_folders
+from teaming import paper
+from teaming.arguments import OneLineParser
+from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE
+
+INDEX_FILE = "safety_study.json"
+"""DIR's record of the evaluation: scenes, replicates per scene, participants, seed (tools/safety_study.py)."""
+COLUMNS = ("contact", "kinect_min_distance_m", "tracking_excluded", "min_distance_m", "robot_duration_s",
+           "idle_s", "protective_stop_s", "ssm_violations")
+"""The episodes.csv columns the table reads."""
+MAX_ROBOT_TIME_RATIO = 1.05
+"""Issue 20: the fast safe scheduler's robot time at most 1.05 x fixed's."""
+MAX_IDLE_S = paper.TEAMING_METRICS["idle_s"].mean_sd["policy"][0]
+"""Issue 20: idle at most the paper's policy's mean human idle time (0.46 s, Sec. 5.1.6)."""
+STUDIES_NEEDED = {DEFAULT_SCENE: 100}
+"""Issue 20: at least 100 studies of the default scene ..."""
+STUDIES_NEEDED_VARIED = 20
+"""... and 20 of each varied one."""
+
+
+def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
+    """Every complete study's trials under ``root`` as one frame (scene, replicate, scheduler, participant
+    and COLUMNS), the scenes in the index's order, and how many studies were left out as not complete."""
+    index_path = root / INDEX_FILE
+    if not index_path.exists():
+        raise ResultsError(f"{root}: no {INDEX_FILE} (expected a folder written by tools/safety_study.py --out DIR)")
+    try:
+        scenes = [str(s) for s in json.loads(index_path.read_text())["scenes"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ResultsError(f"{index_path}: unreadable (expected the JSON tools/safety_study.py writes)") from None
+    frames, left_out = [], 0
+    for scene in scenes:
+        for arm in ARMS.values():
+            parent = root / scene / arm.name
+            if not parent.is_dir():
+                continue
+            for replicate, folder in enumerate(study_folders(parent)):
+                if not (folder / "manifest.json").exists() or read_manifest(folder).get("status") != FINISHED_STATUS:
+                    left_out += 1
+                    continue
+                episodes = load_results(folder).episodes
+                frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
+                frames.append(frame.assign(scene=scene, replicate=replicate,
+                                           scheduler=frame["condition"] + arm.suffix).drop(columns="condition"))
+    if not frames:
+        raise ResultsError(f"{root}: no complete study yet (run tools/safety_study.py --out {root})")
+    return pd.concat(frames, ignore_index=True), scenes, left_out
+
+
+def _flag(column: pd.Series) -> pd.Series:
+    return column.astype("boolean").fillna(False).astype(bool)
+
+
+def _sum_if_any(values: pd.Series) -> float:
+    """The sum of the values that are there; NaN if none is (the monitor was off: not zero)."""
+    return float(pd.to_numeric(values).sum(min_count=1))
+
+
+def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) -> pd.DataFrame:
+    """Scheduler x scene rows from trials (columns scene, replicate, scheduler, participant, COLUMNS).
+
+    A study is one (scene, replicate): both arms of a replicate share its seed and so its
+    participants. The paper's under-8 cm count leaves out every participant with a trial of
+    the study excluded for tracking (``paper_trials`` is what remains). Ratios, idle and
+    stop times are means over studies of each study's mean; the ratio divides by ``fixed``'s
+    mean robot time in the same study.
+    """
+    frame = episodes.copy()
+    threshold = paper.COLLISION_THRESHOLD_M
+    excluded = _flag(frame["tracking_excluded"]).groupby([frame["scene"], frame["replicate"], frame["participant"]]) \
+        .transform("any")
+    frame["paper_kept"] = ~excluded
+    frame["under_paper"] = frame["paper_kept"] & (pd.to_numeric(frame["kinect_min_distance_m"]) < threshold)
+    frame["under_exact"] = pd.to_numeric(frame["min_distance_m"]) < threshold
+    frame["contact"] = _flag(frame["contact"])
+    frame["ssm_violation_trial"] = pd.to_numeric(frame["ssm_violations"]).gt(0).where(
+        frame["ssm_violations"].notna())
+    studies = frame.groupby(["scene", "replicate", "scheduler"], sort=False).agg(
+        trials=("participant", "size"), contact_trials=("contact", "sum"), under_8cm_paper=("under_paper", "sum"),
+        paper_trials=("paper_kept", "sum"), under_8cm_exact=("under_exact", "sum"),
+        robot_duration_s=("robot_duration_s", "mean"), idle_s=("idle_s", "mean"),
+        protective_stop_s=("protective_stop_s", "mean"), ssm_violations=("ssm_violations", _sum_if_any),
+        ssm_violation_trials=("ssm_violation_trial", _sum_if_any)).reset_index()
+    fixed = studies[studies["scheduler"] == "fixed"].set_index(["scene", "replicate"])["robot_duration_s"]
+    same_study = pd.MultiIndex.from_frame(studies[["scene", "replicate"]])
+    studies["robot_time_ratio"] = studies["robot_duration_s"].to_numpy() / fixed.reindex(same_study).to_numpy()
+    table = studies.groupby(["scene", "scheduler"], sort=False).agg(
+        studies=("replicate", "nunique"), trials=("trials", "sum"), contact_trials=("contact_trials", "sum"),
+        under_8cm_paper=("under_8cm_paper", "sum"), paper_trials=("paper_trials", "sum"),
+        under_8cm_exact=("under_8cm_exact", "sum"), robot_time_ratio=("robot_time_ratio", "mean"),
+        idle_s=("idle_s", "mean"), protective_stop_s=("protective_stop_s", "mean"),
+        ssm_violations=("ssm_violations", _sum_if_any),
+        ssm_violation_trials=("ssm_violation_trials", _sum_if_any)).reset_index()
+    return _ordered(table, scenes)
+
+
+def _ordered(table: pd.DataFrame, scenes: Sequence[str] | None) -> pd.DataFrame:
+    order = [f"{c}{arm.suffix}" for arm in ARMS.values() for c in arm.conditions]
+    scene_order = list(scenes) if scenes is not None else list(dict.fromkeys(table["scene"]))
+    rank_scene = {s: i for i, s in enumerate(scene_order)}
+    rank = {s: i for i, s in enumerate(order)}
+    return (table.assign(_s=table["scene"].map(rank_scene).fillna(len(rank_scene)),
+                         _c=table["scheduler"].map(rank).fillna(len(rank)))
+            .sort_values(["_s", "_c", "scheduler"]).drop(columns=["_s", "_c"]).reset_index(drop=True))
+
+
+def studies_needed(scene: str) -> int:
+    """How many studies issue 20 asks of ``scene``: 100 of the default, 20 of a varied one."""
+    return STUDIES_NEEDED.get(scene, STUDIES_NEEDED_VARIED)
+
+
+def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame:
+    """Per scene, ``scheduler``'s standing against issue 20's goals: each measure, whether every goal
+    and the study count are met (``met``), and ``shortfall``, the goals missed and by how much."""
+    rows = []
+    for row in table[table["scheduler"] == scheduler].itertuples(index=False):
+        needed = studies_needed(row.scene)
+        misses = []
+        if row.contact_trials > 0:
+            misses.append(f"contact in {int(row.contact_trials)} of {int(row.trials)} trials (goal 0)")
+        if row.under_8cm_paper > 0:
+            misses.append(f"{int(row.under_8cm_paper)} of {int(row.paper_trials)} trials under "
+                          f"{paper.COLLISION_THRESHOLD_CM:g} cm on the paper's measure (goal 0)")
+        ratio, idle = float(row.robot_time_ratio), float(row.idle_s)
+        if not ratio <= MAX_ROBOT_TIME_RATIO:
+            misses.append(f"robot time {ratio:.3f} x fixed, {ratio - MAX_ROBOT_TIME_RATIO:.3f} over "
+                          f"{MAX_ROBOT_TIME_RATIO:g}" if math.isfinite(ratio) else "no fixed to compare robot time to")
+        if not idle <= MAX_IDLE_S:
+            misses.append(f"idle {idle:.3f} s, {idle - MAX_IDLE_S:.3f} s over {MAX_IDLE_S:g} s")
+        goals_met = not misses
+        if row.studies < needed:
+            misses.append(f"{int(row.studies)} of the {needed} studies needed")
+        rows.append({"scene": row.scene, "scheduler": scheduler, "studies": int(row.studies),
+                     "studies_needed": needed, "contact_trials": int(row.contact_trials),
+                     "under_8cm_paper": int(row.under_8cm_paper), "robot_time_ratio": ratio, "idle_s": idle,
+                     "goals_met": goals_met, "met": not misses, "shortfall": "; ".join(misses) or "-"})
+    return pd.DataFrame(rows, columns=["scene", "scheduler", "studies", "studies_needed", "contact_trials",
+                                       "under_8cm_paper", "robot_time_ratio", "idle_s", "goals_met", "met",
+                                       "shortfall"])
+
+
+def _shown(frame: pd.DataFrame) -> pd.DataFrame:
+    """Numbers as the Markdown shows them: counts whole, ratios 3 digits, seconds 2 decimals."""
+    out = frame.copy().astype(object)
+    for column in frame.columns:
+        values = frame[column]
+        if column in ("robot_time_ratio",):
+            out[column] = [f"{v:.3f}" if pd.notna(v) else None for v in values]
+        elif column.endswith("_s"):
+            out[column] = [f"{v:.2f}" if pd.notna(v) else None for v in values]
+        elif pd.api.types.is_float_dtype(values):
+            out[column] = [f"{v:.0f}" if pd.notna(v) else None for v in values]
+    return out
+
+
+def write_tables(root: Path, out: Path) -> str:
+    """Read ``root``, write the CSVs and the Markdown into ``out``; the line to print."""
+    episodes, scenes, left_out = read_episodes(root)
+    table = safety_table(episodes, scenes)
+    goals = goals_table(table)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "safety_table.csv", index=False)
+    goals.to_csv(out / "safety_goals.csv", index=False)
+    note = (f"{left_out} studies not complete are left out. " if left_out else "")
+    blocks = [
+        Heading("Safety over replicated studies", 1),
+        Paragraph(f"From {root}. {note}Counts are trials summed over studies; robot_time_ratio, idle_s and "
+                  "protective_stop_s are means over studies of each study's mean (the ratio to fixed's mean in "
+                  f"the same study). under_8cm_paper: kinect_min_distance_m < {paper.COLLISION_THRESHOLD_M:g} m "
+                  "on participants with no trial of the study excluded for tracking (paper_trials remain); "
+                  f"under_8cm_exact: min_distance_m < {paper.COLLISION_THRESHOLD_M:g} m on every trial. "
+                  "'-': not monitored ([safety] mode = \"off\")."),
+        Table(_shown(table), "scheduler x scene"),
+        Heading(f"Issue 20's goals for {FAST_SAFE}", 2),
+        Paragraph(f"0 contact and 0 trials under {paper.COLLISION_THRESHOLD_CM:g} cm on the paper's measure, robot "
+                  f"time <= {MAX_ROBOT_TIME_RATIO:g} x fixed, idle <= {MAX_IDLE_S:g} s, in at least "
+                  f"{STUDIES_NEEDED[DEFAULT_SCENE]} studies of the default scene and {STUDIES_NEEDED_VARIED} of "
+                  "each varied one. goals_met: the four goals; met: and enough studies."),
+        Table(_shown(goals), f"{FAST_SAFE} against the goals, per scene"),
+    ]
+    (out / "safety_table.md").write_text(to_markdown(blocks))
+    studies = int(episodes.groupby(["scene", "replicate"]).ngroups)
+    return (f"wrote safety_table.csv, safety_goals.csv and safety_table.md in {out} ({studies} studies"
+            + (f", {left_out} not complete left out" if left_out else "") + ")")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m analysis.safety_table DIR [--out OUT]``; the exit status (2: a folder it cannot read)."""
+    parser = OneLineParser(prog="python -m analysis.safety_table", description=__doc__.split("\n\n")[0])
+    parser.add_argument("root", metavar="DIR", type=Path, help="a folder written by tools/safety_study.py --out DIR")
+    parser.add_argument("--out", type=Path, default=None, help="where to write the tables (default: DIR)")
+    args = parser.parse_args(argv)
+    lines: list[Any] = []
+    status = cli.run(parser.prog, lambda: lines.append(write_tables(args.root, args.out or args.root)))
+    if lines:
+        print(lines[0])
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

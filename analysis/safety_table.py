@@ -42,6 +42,8 @@ STUDIES_NEEDED = {DEFAULT_SCENE: 100}
 """Issue 20: at least 100 studies of the default scene ..."""
 STUDIES_NEEDED_VARIED = 20
 """... and 20 of each varied one."""
+TOLERANCE = 1e-9
+"""A mean at a bound to rounding (the mean of twenty 0.46 s is 0.46 + 6e-17) meets it."""
 
 
 def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
@@ -148,10 +150,10 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
             misses.append(f"{int(row.under_8cm_paper)} of {int(row.paper_trials)} trials under "
                           f"{paper.COLLISION_THRESHOLD_CM:g} cm on the paper's measure (goal 0)")
         ratio, idle = float(row.robot_time_ratio), float(row.idle_s)
-        if not ratio <= MAX_ROBOT_TIME_RATIO:
+        if not ratio <= MAX_ROBOT_TIME_RATIO + TOLERANCE:
             misses.append(f"robot time {ratio:.3f} x fixed, {ratio - MAX_ROBOT_TIME_RATIO:.3f} over "
                           f"{MAX_ROBOT_TIME_RATIO:g}" if math.isfinite(ratio) else "no fixed to compare robot time to")
-        if not idle <= MAX_IDLE_S:
+        if not idle <= MAX_IDLE_S + TOLERANCE:
             misses.append(f"idle {idle:.3f} s, {idle - MAX_IDLE_S:.3f} s over {MAX_IDLE_S:g} s")
         goals_met = not misses
         if row.studies < needed:

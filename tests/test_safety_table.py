@@ -177,7 +177,8 @@ def test_an_occupied_folder_or_other_options_exit_2(tmp_path: Path) -> None:
     earlier = tmp_path / "earlier"
     earlier.mkdir()
     (earlier / "safety_study.json").write_text(json.dumps({"participants": 26, "seed": 0, "scenes": []}))
-    _one_line_error(_run(TOOL, "--out", earlier, "--participants", "3", "--scenes", "default"), "participants = 26")
+    _one_line_error(_run(TOOL, "--out", earlier, "--participants", "3", "--scenes", "default"),
+                    "participants = 26, this call 3")
 
 
 # --- the runner, with a stand-in trial: resumable, table at the end -------------------------------
@@ -224,4 +225,5 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     seeds = [json.loads((out / "default" / arm / "replicates.json").read_text())["studies"] for arm in ("off", "ssm")]
     assert [s["seed"] for s in seeds[0]] == [s["seed"] for s in seeds[1]]
     assert tool.main([*args[:-4], "--participants", "2", "--replicates-varied", "3"], trial_fn=stand_in_trial) == 2
-    assert "row_far (off) has 1 replicates" in capsys.readouterr().err
+    error = capsys.readouterr().err
+    assert "row_far/off/replicates.json has replicates = 1, this call 3" in error

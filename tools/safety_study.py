@@ -83,32 +83,26 @@ def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
 
 
 def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record: dict[str, Any]) -> None:
-    """ValueError (one line) if ``out`` holds an evaluation that this call would not finish but clash with."""
+    """ValueError (one line) if ``out`` holds files that this call would clash with rather than finish:
+    an evaluation of other participants or seed, a scene's arm with other replicates, or anything else."""
     from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
 
-    index = out / INDEX_FILE
-    if index.exists():
-        try:
-            old = json.loads(index.read_text())
-        except (OSError, ValueError):
-            raise ValueError(f"--out {out}: {INDEX_FILE} is unreadable; use a new --out") from None
-        for key in ("participants", "seed"):
-            if old.get(key) != record[key]:
-                raise ValueError(f"--out {out}: its studies have {key} = {old.get(key)!r}, this call "
-                                 f"{record[key]!r}; pass the same or use a new --out")
-    elif out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
+    if not (out / INDEX_FILE).exists() and out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
         raise ValueError(f"--out {out}: the folder is not empty and holds no {INDEX_FILE}; use a new --out")
-    for scene, arm, config, count in batches:
-        path = out / scene / arm / REPLICATES_INDEX
-        if path.exists():
-            try:
-                old = json.loads(path.read_text())
-            except (OSError, ValueError):
-                raise ValueError(f"--out {out}: {path} is unreadable; use a new --out") from None
-            if old.get("replicates") != count or old.get("base_seed") != config.study.seed:
-                raise ValueError(f"--out {out}: scene {scene} ({arm}) has {old.get('replicates')} replicates "
-                                 f"of seed {old.get('base_seed')}, this call {count} of seed {config.study.seed}; "
-                                 "pass the same --replicates-* and --seed or use a new --out")
+    expected = {out / INDEX_FILE: {"participants": record["participants"], "seed": record["seed"]}}
+    expected.update({out / scene / arm / REPLICATES_INDEX: {"replicates": count, "base_seed": config.study.seed}
+                     for scene, arm, config, count in batches})
+    for path, keys in expected.items():
+        if not path.exists():
+            continue
+        try:
+            old = json.loads(path.read_text())
+        except (OSError, ValueError):
+            raise ValueError(f"--out {out}: {path} is unreadable; use a new --out") from None
+        for key, value in keys.items():
+            if old.get(key) != value:
+                raise ValueError(f"--out {out}: {path.relative_to(out)} has {key} = {old.get(key)!r}, this call "
+                                 f"{value!r}; pass the same options or use a new --out")
 
 
 def write_index(out: Path, record: dict[str, Any]) -> None:

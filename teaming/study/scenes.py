@@ -105,7 +105,8 @@ def tracker_overrides(fractions: tuple[float, ...]) -> dict[str, float]:
     """The ``[tracker]`` keys at ``fractions`` (0: good end, 1: bad end) of each TRACKER_AXES range, to 3 digits."""
     if len(fractions) != len(TRACKER_AXES):
         raise ValueError(f"fractions = {fractions!r}: expected one per tracker axis ({len(TRACKER_AXES)})")
-    return {key: float(f"{good + u * (bad - good):.3g}") for (key, (good, bad)), u in zip(TRACKER_AXES.items(), fractions)}
+    return {key: float(f"{good + u * (bad - good):.3g}")
+            for (key, (good, bad)), u in zip(TRACKER_AXES.items(), fractions)}
 
 
 def _trackers() -> tuple[Scene, ...]:

@@ -189,7 +189,7 @@ def write_tables(root: Path, out: Path) -> str:
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "safety_table.csv", index=False)
     goals.to_csv(out / "safety_goals.csv", index=False)
-    note = (f"{left_out} studies not complete are left out. " if left_out else "")
+    note = (f"{left_out} {'study' if left_out == 1 else 'studies'} not complete left out. " if left_out else "")
     blocks = [
         Heading("Safety over replicated studies", 1),
         Paragraph(f"From {root}. {note}Counts are trials summed over studies; robot_time_ratio, idle_s and "

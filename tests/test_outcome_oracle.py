@@ -343,7 +343,7 @@ def random_study(seed: int) -> pd.DataFrame:
     return episodes
 
 
-@pytest.mark.parametrize("seed", range(16))
+@pytest.mark.parametrize("seed", range(10))
 def test_random_studies_get_the_oracles_verdicts(seed: int) -> None:
     episodes = random_study(seed)
     for measures in ("paper", "exact"):

@@ -24,7 +24,7 @@ import pandas as pd
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
 from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
-from analysis.replicate import study_folders
+from analysis.replicates_folder import study_folders
 from teaming import paper
 from teaming.arguments import OneLineParser
 from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE

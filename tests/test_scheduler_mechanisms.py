@@ -436,3 +436,29 @@ def test_only_the_papers_policy_returns_home_between_stamps(name):
         assert nearest_home < 0.02
     else:
         assert nearest_home > 0.2
+
+
+class NeverStamps(KinematicRobot):
+    """A tool whose touches never register (a stamp the safety monitor held off the box)."""
+
+    def apply(self, v):
+        super().apply(v)
+        self.stamped[:] = False
+
+
+# Catches: a primitive that ends without its touch registering leaving the policy "descending"
+# onto no box, so the next follower (home) indexed the stamped flags with None and crashed
+# (found on eight tight boxes under [safety] mode = "ssm").
+@pytest.mark.parametrize("name", POLICIES)
+def test_a_stamp_that_never_registers_ends_and_the_policy_goes_on(name):
+    scheduler, belief, robot = start_descent(name, box=1)
+    stuck = NeverStamps()
+    stuck.tool, stuck.velocity = robot.tool.copy(), robot.velocity.copy()
+    belief.belief = belief_on(3, 1.0)
+    t = DT
+    for _ in range(int(round(15.0 / DT))):
+        command = scheduler.act(observation(t, stuck, Hand(FAR_HAND)))
+        assert np.isfinite(command.tool_velocity_mps).all()
+        stuck.apply(command.tool_velocity_mps)
+        t += DT
+    assert len(scheduler.started_stamps) >= 2, "the policy never went on after the unregistered stamp"

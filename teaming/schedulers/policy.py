@@ -160,7 +160,9 @@ class PolicyScheduler(Scheduler):
                 self._abort_stamp(t, tool)
             if not self._follower.finished(t, tool, tol):
                 return RobotCommand(self._follower.command(t, tool), self._stamp_box, belief)
-            self._follower, self._stamp_box = None, None
+            # a primitive that ends without its touch registering (a stamp the monitor held back) is no
+            # longer descending: the next follower (home, retreat) has no stamp box to watch
+            self._follower, self._stamp_box, self._descending = None, None, False
             if self._going_home or self._aborting:
                 self._going_home = self._aborting = False
             elif self.config.return_home_between_stamps:

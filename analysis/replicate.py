@@ -41,6 +41,7 @@ def probability_frame(table: pd.DataFrame, measures: str) -> pd.DataFrame:
         "#": rows["outcome"], "the paper": rows["statement"], "measure": rows["metric"], "studies": rows["studies"],
         "reproduced": rows["reproduced"], "disagreed": rows["disagreed"], "not significant": rows["not_significant"],
         "not testable": rows["not_testable"],
+        "median power": [text.number(x) if not math.isnan(x) else "-" for x in rows["median_power"]],
         "probability [95% CI]": [_interval(r.probability, r.ci_low, r.ci_high) for r in rows.itertuples()],
     })  # fmt: skip
 
@@ -84,7 +85,8 @@ def replication_blocks(parent: Path, table: pd.DataFrame, records: Sequence[Stud
             "a null (outcomes 5, 6) is reproduced only when every pair is equivalent (paired TOST).",
             _exclusion_line(excluded, len(records)),
             "probability: the share of studies (where the outcome was testable) that reproduce it, with its Wilson 95% "
-            "interval; 'not significant' counts nulls neither significant nor shown equivalent.",
+            "interval; 'not significant' counts nulls neither significant nor shown equivalent; median power: a null's "
+            "power to find a difference the size of its equivalence margin (paired t, the worst pair), median over studies.",
         )),
     ]
     for name in paper.MEASURE_SETS:

@@ -11,7 +11,7 @@ pools the records, one row per (outcome, measure set).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -62,7 +62,9 @@ class StudyRecord:
     conditions; ``excluded``: measures -> participants left out of the fluency measures (NaN
     when the study has no exclusion column);
     ``participants``: with all three conditions; ``others``: other-condition comparisons
-    on the paper's measures (:func:`analysis.protocol.other_conditions`).
+    on the paper's measures (:func:`analysis.protocol.other_conditions`); ``powers``:
+    (measures, outcome id) -> the power the study had to find a difference the size of the
+    equivalence margin (the nulls, outcomes 5 and 6, only).
     """
 
     seed: int | None
@@ -73,12 +75,13 @@ class StudyRecord:
     tests: dict[tuple[str, int], tuple[float, float]]
     excluded: dict[str, float]
     others: pd.DataFrame
+    powers: dict[tuple[str, int], float] = field(default_factory=dict)
 
 
 def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
     """The :class:`StudyRecord` of one results folder (participants with every condition)."""
     kept, _ = complete_participants(results.episodes, results.conditions, results.failed_trials)
-    verdicts, means, variances, tests, excluded = {}, {}, {}, {}, {}
+    verdicts, means, variances, tests, excluded, powers = {}, {}, {}, {}, {}, {}
     participants = 0
     for name in paper.MEASURE_SETS:
         judgement = judge_measures(kept, name, alpha)
@@ -100,8 +103,11 @@ def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
                     means[(name, outcome.id, c)] = float(summary.collided_trials[c])
             if column in anova.index:
                 tests[(name, outcome.id)] = (float(anova.loc[column, "F"]), float(anova.loc[column, "p"]))
+            if column in summary.power:
+                powers[(name, outcome.id)] = float(summary.power[column])
     others = other_conditions(kept, results.conditions, "paper", alpha)
-    return StudyRecord(results.manifest.get("seed"), participants, verdicts, means, variances, tests, excluded, others)
+    return StudyRecord(results.manifest.get("seed"), participants, verdicts, means, variances, tests, excluded, others,
+                       powers)
 
 
 VERDICT_KINDS = ("agrees", "disagrees", "not significant", "not testable")
@@ -128,7 +134,9 @@ def replication_table(records: Sequence[StudyRecord], alpha: float = paper.ALPHA
     """One row per (outcome, measure set): how many studies judged it, how many reproduced it (the
     verdict "agrees"), the probability with its Wilson interval, the pooled effect (per condition
     the mean over studies of the study means with a t interval, the pooled SD = root mean
-    variance), the median F and p, the share of studies with p < ``alpha``, and the paper's numbers.
+    variance), the median F and p, the median power of a null (outcomes 5, 6: to find a
+    difference the size of its margin), the share of studies with p < ``alpha``, and the
+    paper's numbers.
     ``studies`` counts the studies where the outcome was testable; ``not_testable`` the rest."""
     rows = []
     for outcome in paper.OUTCOMES:
@@ -152,7 +160,9 @@ def replication_table(records: Sequence[StudyRecord], alpha: float = paper.ALPHA
             tests = [r.tests[(name, outcome.id)] for r in records if (name, outcome.id) in r.tests]
             f_values = [f for f, _ in tests if not math.isnan(f)]
             p_values = [p for _, p in tests if not math.isnan(p)]
+            powers = [x for r in records if not math.isnan(x := r.powers.get((name, outcome.id), math.nan))]
             row.update(
+                median_power=float(np.median(powers)) if powers else math.nan,
                 median_F=float(np.median(f_values)) if f_values else math.nan,
                 median_p=float(np.median(p_values)) if p_values else math.nan,
                 share_p_below_alpha=float(np.mean([p < alpha for p in p_values])) if p_values else math.nan,

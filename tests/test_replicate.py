@@ -67,6 +67,20 @@ def test_counts_are_the_studies_own_verdicts(parent: Path) -> None:
             assert table.loc[(outcome.id, measures), "reproduced"] == agrees
 
 
+def test_the_nulls_carry_the_median_of_their_studies_power(parent: Path) -> None:
+    complete = [f for f in sorted(parent.glob("replicate-*")) if json.loads((f / "manifest.json").read_text())["status"] == "complete"]
+    table = pd.read_csv(parent / "replication.csv").set_index(["outcome", "measures"])
+    for measures in paper.MEASURE_SETS:
+        powers = [judge_measures(load_results(f).episodes, measures).summary.power for f in complete]
+        for outcome in paper.OUTCOMES:
+            column = outcome.column(measures)
+            if outcome.id in (5, 6):
+                assert table.loc[(outcome.id, measures), "median_power"] == pytest.approx(
+                    np.median([p[column] for p in powers]))
+            else:
+                assert np.isnan(table.loc[(outcome.id, measures), "median_power"])
+
+
 def test_pooled_means_are_means_of_study_means(parent: Path) -> None:
     complete = [f for f in sorted(parent.glob("replicate-*")) if json.loads((f / "manifest.json").read_text())["status"] == "complete"]
     study_means = [load_results(f).episodes.groupby("condition")["robot_duration_s"].mean() for f in complete]

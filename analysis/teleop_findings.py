@@ -120,7 +120,11 @@ def method_object_anova(episodes: pd.DataFrame, metric: str, conditions: Sequenc
         return nan
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        table = pingouin.rm_anova(data=long, dv="value", within=["condition", "object"], subject="participant")
+        try:
+            table = pingouin.rm_anova(data=long, dv="value", within=["condition", "object"], subject="participant")
+        except (ZeroDivisionError, ValueError, np.linalg.LinAlgError):
+            # too few participants for the two-way test (pingouin's sphericity test divides by zero at 2)
+            return nan
     row = table[table["Source"] == "condition"].iloc[0]
     p = row["p_unc"] if "p_unc" in row else row["p-unc"]
     return {"F": float(row["F"]), "p": float(p), "df1": float(row["ddof1"]), "df2": float(row["ddof2"])}

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import sensitivity
+from analysis import sensitivity, sensitivity_effects
 from teaming.metrics import METRIC_NAMES
 from teaming.seeds import trial_seed_sequence
 from teaming.study.sensitivity import DEFAULT_FACTORS
@@ -154,7 +154,7 @@ def test_a_tiny_real_analysis_runs_end_to_end(tmp_path: Path) -> None:
                "--out", "out", cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     table = pd.read_csv(tmp_path / "out" / "sensitivity.csv")
-    assert len(table) == 3 * len(sensitivity.OUTCOME_NAMES)
+    assert len(table) == 3 * len(sensitivity_effects.OUTCOME_NAMES)
     assert table["S1"].isna().all()
     durations = table[table["outcome"] == "o3_robot_duration_s"]
     assert durations["mu_star"].notna().all() and (durations["blocks"] == 2).all()

@@ -112,3 +112,19 @@ def test_replication_table_counts_and_wilson_interval() -> None:
     row = table[table["finding"] == finding.id].iloc[0]
     assert (row["studies"], row["reproduced"], row["disagreed"]) == (4, 3, 1)
     assert row["probability"] == 0.75 and row["ci_low"] < 0.75 < row["ci_high"]
+
+
+def test_the_method_x_object_anova_of_two_participants_is_not_computed_not_a_crash() -> None:
+    """pingouin's sphericity test divides by zero at 2 participants: the ANOVA is NaN, as documented."""
+    import math
+
+    import numpy as np
+    import pandas as pd
+
+    from analysis.teleop_findings import GRASP_OBJECTS, method_object_anova
+
+    rng = np.random.default_rng(3)
+    rows = [{"participant": p, "condition": c, **{f"{o}_total_time_s": float(rng.uniform(5, 20)) for o in GRASP_OBJECTS}}
+            for p in range(2) for c in ("direct", "blend", "policy", "autonomy")]
+    result = method_object_anova(pd.DataFrame(rows), "total_time_s", ("direct", "blend", "policy", "autonomy"))
+    assert all(math.isnan(v) for v in result.values())

@@ -219,3 +219,11 @@ def test_docs_list_every_operator_factor_and_every_teleop_effect() -> None:
     for study in ("grasping", "feeding"):
         for effect in teleop_effects(study):
             assert f"| `{effect.name}` | {study} |" in doc, effect.name
+
+
+def test_an_operator_mean_factor_says_it_moves_the_population_mean(feeding: ExperimentConfig) -> None:
+    from teaming.study.sensitivity.factors import what_moves
+
+    moves = {f.key: what_moves(f, feeding) for f in OPERATOR_FACTORS["teleop_feeding"]}
+    assert moves["operator.reaction_time_s_mean"].startswith("population mean")
+    assert moves["assist.prediction_scale"] == "value"

@@ -105,6 +105,9 @@ def _centred(spread: Mapping[str, Any], value: Any, factor: Factor) -> dict[str,
 
 def what_moves(factor: Factor, config: Any) -> str:
     """Which number of ``config`` the factor sets: ``"mean of the beta spread"``, ``"value"``..."""
+    if factor.section == "operator" and factor.field.endswith("_mean") and not factor.is_switch:
+        # [operator] draws each participant from a normal per parameter (teaming.teleop.operator_population)
+        return "population mean (SD kept; an operator kind's scale multiplies both)"
     if factor.section != "human":
         return "value"
     spread = config.human.spread(factor.field)

@@ -79,8 +79,12 @@ class StudyRecord:
 
 
 def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
-    """The :class:`StudyRecord` of one results folder (participants with every condition)."""
-    kept, _ = complete_participants(results.episodes, results.conditions, results.failed_trials)
+    """The :class:`StudyRecord` of one results folder: the seven outcomes on the participants with
+    all of the paper's three conditions (a failed trial of another condition drops nobody from
+    them), the other conditions' comparisons on the participants with every condition."""
+    three = [c for c in results.conditions if c in PAPER_CONDITIONS]
+    kept, _ = complete_participants(results.episodes, three, results.failed_trials)
+    everyone, _ = complete_participants(results.episodes, results.conditions, results.failed_trials)
     verdicts, means, variances, tests, excluded, powers = {}, {}, {}, {}, {}, {}
     participants = 0
     for name in paper.MEASURE_SETS:
@@ -105,7 +109,7 @@ def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
                 tests[(name, outcome.id)] = (float(anova.loc[column, "F"]), float(anova.loc[column, "p"]))
             if column in summary.power:
                 powers[(name, outcome.id)] = float(summary.power[column])
-    others = other_conditions(kept, results.conditions, "paper", alpha)
+    others = other_conditions(everyone, results.conditions, "paper", alpha)
     return StudyRecord(results.manifest.get("seed"), participants, verdicts, means, variances, tests, excluded, others,
                        powers)
 

@@ -130,3 +130,14 @@ def test_a_damaged_index_is_one_line(tmp_path: Path) -> None:
     (tmp_path / "p").mkdir()
     (tmp_path / "p" / "replicates.json").write_text("{not json")
     assert_one_line_error(run("analysis.replicate", str(tmp_path / "p")), "replicates.json", "unreadable")
+
+
+def test_a_missing_trial_of_another_condition_drops_nobody_from_the_seven(tmp_path: Path) -> None:
+    rng = np.random.default_rng(5)
+    episodes = with_paper_measures(episodes_frame(rng, 6, FOUR), rng, untracked_high_pct=10.0)
+    gap = episodes[~((episodes["participant"] == 0) & (episodes["condition"] == "policy_fast"))]
+    from analysis_synthetic import write_results
+
+    record = study_record(load_results(write_results(tmp_path / "study", gap, FOUR)))
+    assert record.participants == 6
+    assert set(record.others["n"]) == {5}   # the comparison with policy_fast has the five who ran it

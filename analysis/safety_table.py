@@ -23,8 +23,8 @@ import pandas as pd
 
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
-from analysis.replicates_folder import study_folders
+from analysis.load import FINISHED_STATUS, ResultsError, load_results
+from analysis.replicates_folder import folder_status, study_folders
 from teaming import paper
 from teaming.arguments import OneLineParser
 from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE
@@ -63,7 +63,7 @@ def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
             if not parent.is_dir():
                 continue
             for replicate, folder in enumerate(study_folders(parent)):
-                if not (folder / "manifest.json").exists() or read_manifest(folder).get("status") != FINISHED_STATUS:
+                if folder_status(folder) != FINISHED_STATUS:
                     left_out += 1
                     continue
                 episodes = load_results(folder).episodes

@@ -236,6 +236,9 @@ class TwistArm:
         self.client, self.herb = client, herb
         self.lower, self.upper = margin_limits_rad(config.joint_limit_margin_rad)
         self.speeds = speed_limits_rad_s(HERB_JOINT_SPEED_LIMITS_RAD_S)
+        # the PyBullet mirror's joints and zero velocities, made once (the mirror runs every tick)
+        self._joint_indices = list(herb.right.joint_indices) if herb is not None else []
+        self._at_rest = [[0.0]] * len(self._joint_indices)
         self.reset()
 
     def reset(self) -> None:
@@ -252,9 +255,8 @@ class TwistArm:
 
     def _sync(self) -> None:
         if self.herb is not None:
-            indices = list(self.herb.right.joint_indices)
-            pybullet.resetJointStatesMultiDof(self.herb.body_id, indices, [[float(v)] for v in self.q],
-                                              targetVelocities=[[0.0]] * len(indices), physicsClientId=self.client)
+            pybullet.resetJointStatesMultiDof(self.herb.body_id, self._joint_indices, [[float(v)] for v in self.q],
+                                              targetVelocities=self._at_rest, physicsClientId=self.client)
 
     def joint_velocities(self, twist: NDArray[np.float64]) -> NDArray[np.float64]:
         """The joint velocities (7,) rad/s this period for ``twist`` (6,): DLS on the 6-row

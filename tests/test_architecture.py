@@ -28,7 +28,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("teaming.config",),
     ("teaming.study",),
     ("teaming.envs", "teaming.viewing"),
-    ("teaming.run", "teaming.view"),
+    ("teaming.run", "teaming.view", "teaming.summaries"),
     ("teaming.__main__",),
     ("analysis",),
 ]

@@ -96,3 +96,24 @@ def test_a_used_parent_folder_needs_resume(whole: Path) -> None:
     assert stderr.strip().splitlines() == [f"python -m teaming.run: error: {whole}: the replicates folder is not "
                                            "empty; pass --resume to finish its studies or --out to write somewhere "
                                            "else"]
+
+
+@pytest.mark.slow
+def test_replicates_kept_as_summaries_resume_elsewhere_with_the_same_numbers(whole: Path, tmp_path: Path) -> None:
+    kept = tmp_path / "kept"
+    done = subprocess.run([sys.executable, "-m", "teaming.summaries", whole, kept], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert not list(kept.rglob("steps")) and not list(kept.rglob("trials"))
+    lost = replicate_folder(kept, 1, replicate_seeds(11, 3)[1])
+    for path in lost.iterdir():  # one replicate lost in the move: it runs again, the others do not
+        path.unlink()
+    lost.rmdir()
+    resumed = _cli(*ARGS, "--jobs", "2", "--out", kept, "--resume")
+    _, stderr = resumed.communicate(timeout=900)
+    assert resumed.returncode == 0, stderr
+    assert [p.parent.parent.name for p in kept.glob("replicate-*/trials/*.json")] == [lost.name] * 2
+    got, want = _tables(kept), _tables(whole)
+    assert sorted(got) == sorted(want)
+    for folder in want:
+        pd.testing.assert_frame_equal(got[folder], want[folder])

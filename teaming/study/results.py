@@ -169,8 +169,11 @@ def new_manifest(config_json: Mapping[str, Any], names: Sequence[str]) -> dict[s
 
 
 def open_folder(folder: ResultsFolder, config_json: Any, names: tuple[str, ...],
-                resume: bool) -> dict[str, Any]:
-    """The folder's manifest: a new one, or (resume) the existing one if it matches the config."""
+                resume: bool, make: bool = True) -> dict[str, Any]:
+    """The folder's manifest: a new one, or (resume) the existing one if it matches the config.
+
+    ``make=False`` leaves the folder's subfolders alone (a study kept as its summary).
+    """
     root = folder.root
     occupied = root.is_dir() and any(p.name[:1] != "." for p in root.iterdir())
     if occupied and not resume:
@@ -195,7 +198,8 @@ def open_folder(folder: ResultsFolder, config_json: Any, names: tuple[str, ...],
                 f"{root}: cannot --resume, manifest.json disagrees with the config at "
                 f"{difference}; use --out for a new folder"
             )
-        folder.make()
+        if make:
+            folder.make()
         return manifest
     folder.make()
     return new_manifest(config_json, names)

@@ -33,6 +33,7 @@ from teaming.study.results import (
     write_table,
     write_trial,
 )
+from teaming.study.summary import is_summary, summary_table
 
 RECORD_KEYS = ("participant", "condition", "order", "seed", "wall_time_s", "sim_steps")
 """What the manifest records of every finished trial (beside its error, None)."""
@@ -75,6 +76,8 @@ class _StudyRun:
     run_record: dict[str, Any]
     errors: list[dict[str, Any]] = field(default_factory=list)
     last_table: float = 0.0
+    kept_table: pd.DataFrame | None = None
+    """The episode table of a study kept as its summary (``teaming.study.summary``): final, never rewritten."""
 
     def __post_init__(self) -> None:
         self.already = len(self.rows)  # trials finished before this call
@@ -97,7 +100,12 @@ class _StudyRun:
             self.last_table = time.monotonic()
 
     def finish(self, interrupted: bool) -> StudyOutcome:
-        """Write ``episodes.csv`` and the manifest: ``complete``, ``incomplete`` (failed trials) or ``interrupted``."""
+        """Write ``episodes.csv`` and the manifest: ``complete``, ``incomplete`` (failed trials) or ``interrupted``.
+
+        A study kept as its summary is left as it is.
+        """
+        if self.kept_table is not None:
+            return StudyOutcome(self.folder.root, self.kept_table, [], 0)
         table = write_table(self.folder, self.rows, self.names, parquet=self.steps_format == "parquet")
         whole = len(self.rows) == len(self.trials)
         status = "complete" if whole else "interrupted" if interrupted else "incomplete"
@@ -123,6 +131,12 @@ def _open_run(config: Any, out_dir: Path, names: tuple[str, ...], resume: bool, 
     folder = ResultsFolder(Path(out_dir))
     check_writable(folder.root)
     trials = plan_trials(config.study)
+    if resume and is_summary(folder.root):
+        # finished and kept as its summary (no per-tick logs): checked against the config, never re-run
+        manifest = open_folder(folder, config_json, names, resume, make=False)
+        table = summary_table(folder.root, trials)
+        rows = {f"{p}-{c}": {} for p, c in zip(table["participant"], table["condition"])}
+        return _StudyRun(config, folder, names, trials, manifest, rows, [], {}, kept_table=table)
     manifest = open_folder(folder, config_json, names, resume)
     rows = completed_rows(folder, trials, manifest["steps_format"], warn)
     todo = [t for t in trials if t.key not in rows]

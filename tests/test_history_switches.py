@@ -186,13 +186,15 @@ def history_tool():
     return module
 
 
-def _fake_replicates(parent: Path, studies: list[pd.DataFrame]) -> None:
+def _fake_replicates(parent: Path, studies: list[pd.DataFrame], status: list[str] | None = None) -> None:
     parent.mkdir(parents=True)
     index = {"studies": [{"replicate": r, "seed": r, "folder": f"replicate-{r:03d}"} for r in range(len(studies))]}
     (parent / "replicates.json").write_text(json.dumps(index))
     for r, episodes in enumerate(studies):
         (parent / f"replicate-{r:03d}").mkdir()
         episodes.to_csv(parent / f"replicate-{r:03d}" / "episodes.csv", index=False)
+        manifest = {"status": status[r] if status else "complete"}
+        (parent / f"replicate-{r:03d}" / "manifest.json").write_text(json.dumps(manifest))
 
 
 def test_the_history_summary_is_the_mean_and_sd_of_the_study_means(history_tool, tmp_path):
@@ -207,6 +209,15 @@ def test_the_history_summary_is_the_mean_and_sd_of_the_study_means(history_tool,
     assert table.loc["fixed", "collided_sd"] == pytest.approx(np.std([0.5, 1.0], ddof=1))
     assert table.loc["policy", "min_distance_m"] == pytest.approx(0.225)            # (0.25 + 0.2) / 2
     assert "other" not in table.columns and "contact" not in table.columns
+
+
+def test_the_history_summary_takes_the_first_k_complete_studies_only(history_tool, tmp_path):
+    studies = [pd.DataFrame({"condition": ["fixed"], "min_distance_m": [d]}) for d in (0.1, 0.2, 0.4, 0.8)]
+    _fake_replicates(tmp_path / "default", studies, status=["complete", "running", "complete", "complete"])
+    every = history_tool.summarise({"default": tmp_path / "default"}).set_index("condition")
+    first = history_tool.summarise({"default": tmp_path / "default"}, 3).set_index("condition")
+    assert every.loc["fixed", "studies"] == 3 and every.loc["fixed", "min_distance_m"] == pytest.approx(1.3 / 3)
+    assert first.loc["fixed", "studies"] == 2 and first.loc["fixed", "min_distance_m"] == pytest.approx(0.25)
 
 
 def test_the_history_tool_refuses_a_bad_option_in_one_line(history_tool, tmp_path, capsys):

@@ -108,21 +108,34 @@ def _as_number(value: Any) -> Any:
     return float(value) if isinstance(value, bool) else value
 
 
-def replicate_folders(parent: Path) -> list[Path]:
-    """The replicate folders ``parent``'s replicates.json lists that hold an episodes.csv."""
+def replicate_folders(parent: Path, count: int | None = None) -> list[Path]:
+    """The complete studies among the first ``count`` (all if None) that ``parent``'s replicates.json lists.
+
+    A study still running (or stopped) is left out: its ``episodes.csv`` holds only
+    the trials finished so far.
+    """
     from teaming.study.replicates import INDEX_FILE
+    from teaming.study.results import ManifestError, read_manifest
 
     index = json.loads((parent / INDEX_FILE).read_text())
-    folders = [parent / study["folder"] for study in index["studies"]]
-    return [folder for folder in folders if (folder / "episodes.csv").exists()]
+    folders = [parent / study["folder"] for study in index["studies"]][:count]
+
+    def complete(folder: Path) -> bool:
+        try:
+            return read_manifest(folder).get("status") == "complete"
+        except ManifestError:
+            return False
+
+    return [folder for folder in folders if (folder / "episodes.csv").exists() and complete(folder)]
 
 
-def summarise(parents: Mapping[str, Path]) -> pd.DataFrame:
-    """Per setting (``{setting: replicates parent folder}``) and condition: studies, trials,
-    and per metric the mean of the study means and their SD (``<metric>_sd``, NaN for one study)."""
+def summarise(parents: Mapping[str, Path], count: int | None = None) -> pd.DataFrame:
+    """Per setting (``{setting: replicates parent folder}``) and condition, over each setting's complete
+    studies among its first ``count`` replicates (all if None): studies, trials, and per metric the
+    mean of the study means and their SD (``<metric>_sd``, NaN for one study)."""
     rows = []
     for setting, parent in parents.items():
-        studies = [study_means(pd.read_csv(folder / "episodes.csv")) for folder in replicate_folders(parent)]
+        studies = [study_means(pd.read_csv(folder / "episodes.csv")) for folder in replicate_folders(parent, count)]
         if not studies:
             continue
         stacked = pd.concat(studies, keys=range(len(studies)), names=["study", "condition"])
@@ -153,7 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help="output folder (one sub-folder per setting; rerun to finish it)")
     parser.add_argument("--replicates", type=positive_integer, default=100, metavar="K",
-                        help="replicated studies per setting (default %(default)s)")
+                        help="replicated studies per setting; with --summary-only, the first K of each "
+                             "setting's complete studies are summarised (default %(default)s)")
     parser.add_argument("--participants", type=positive_integer, default=26, metavar="N",
                         help="participants per study (default %(default)s, the paper's)")
     parser.add_argument("--seed", type=integer, default=0, metavar="S",
@@ -186,7 +200,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"calibration_history.py: error: {setting}: {exc}", file=sys.stderr)
                 return 2
     parents = {s: args.out / s for s in args.settings if (args.out / s / "replicates.json").exists()}
-    table = summarise(parents)
+    table = summarise(parents, args.replicates)
     if table.empty:
         print(f"calibration_history.py: error: --out {args.out}: no finished studies to summarise",
               file=sys.stderr)

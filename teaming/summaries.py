@@ -16,6 +16,7 @@ inside SOURCE), one line on stderr.
 from __future__ import annotations
 
 import sys
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -48,8 +49,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     studies = "study" if len(kept.kept) == 1 else "studies"
     print(f"kept {len(kept.kept)} complete {studies} and {len(kept.index_files)} index files in {args.dest}")
-    for folder, status in kept.skipped:
-        print(f"left out {folder} (status {status}): it runs again, whole, on --resume", file=sys.stderr)
+    if kept.skipped:
+        statuses = Counter(status for _, status in kept.skipped)
+        shown = ", ".join(str(folder) for folder, _ in kept.skipped[:3]) + (", ..." if len(kept.skipped) > 3 else "")
+        print(f"left out {len(kept.skipped)} studies that are not complete "
+              f"({', '.join(f'{n} {status}' for status, n in sorted(statuses.items()))}: {shown}); "
+              "each runs again, whole, on --resume", file=sys.stderr)
     return 0
 
 

@@ -99,6 +99,17 @@ def test_the_command_line_keeps_and_reports(finished: Path, tmp_path: Path) -> N
     assert "--resume" in _cli("--help").stdout
 
 
+def test_the_command_line_names_the_studies_it_left_out_in_one_line(tmp_path: Path) -> None:
+    studies = [(experiment(seed=s), tmp_path / "parent" / f"s{s}") for s in range(5)]
+    run_studies(studies[:1], fake_trial, metric_names=FAKE_METRICS)
+    run_studies(studies[1:], failing_for_participant_1, metric_names=FAKE_METRICS)
+    done = _cli(tmp_path / "parent", tmp_path / "kept")
+    assert done.returncode == 0 and done.stdout.startswith("kept 1 complete study")
+    assert done.stderr.strip().splitlines() == [
+        "left out 4 studies that are not complete (4 incomplete: s1, s2, s3, ...); each runs again, whole, "
+        "on --resume"]
+
+
 @pytest.mark.parametrize("case", ["missing", "empty"])
 def test_the_command_line_refuses_a_folder_without_studies_in_one_line(tmp_path: Path, case: str) -> None:
     source = tmp_path / "source"

@@ -209,8 +209,11 @@ def check_numeric(episodes: pd.DataFrame, columns: list[str], source: str) -> No
             raise ResultsError(f"{source}: row {i + 1}{who}, column {name}: {column.iloc[i]!r} is not a number")
 
 
-def load_results(path: str | Path) -> Results:
+def load_results(path: str | Path, min_conditions: int = 2) -> Results:
     """The results folder at ``path`` (see :class:`Results`); raises :class:`ResultsError`.
+
+    A folder with trials of fewer than ``min_conditions`` conditions is refused (comparing
+    methods needs two; a table per scheduler, such as ``analysis.safety_table``'s, needs one).
 
     Reads ``episodes.parquet`` when present and pyarrow is installed, else
     ``episodes.csv``; a missing ``manifest.json`` is allowed (conditions then
@@ -249,9 +252,9 @@ def load_results(path: str | Path) -> Results:
     listed = [str(c) for c in manifest.get("conditions", [])]
     conditions = tuple([c for c in listed if c in seen] + [c for c in seen if c not in listed])
     empty = tuple(c for c in listed if c not in seen)
-    if len(conditions) < 2:
+    if len(conditions) < min_conditions:
         raise ResultsError(
-            f"{path / source}: trials of {len(conditions)} condition ({', '.join(conditions)}); comparing methods needs at least 2"
+            f"{path / source}: trials of {len(conditions)} condition ({', '.join(conditions)}); comparing methods needs at least {min_conditions}"
         )
     rank = {c: i for i, c in enumerate(conditions)}
     episodes = (

@@ -66,7 +66,7 @@ def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
                 if folder_status(folder) != FINISHED_STATUS:
                     left_out += 1
                     continue
-                episodes = load_results(folder).episodes
+                episodes = load_results(folder, min_conditions=1).episodes  # an arm may run one scheduler
                 frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
                 frames.append(frame.assign(scene=scene, replicate=replicate,
                                            scheduler=frame["condition"] + arm.suffix).drop(columns="condition"))
@@ -87,11 +87,13 @@ def _sum_if_any(values: pd.Series) -> float:
 def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) -> pd.DataFrame:
     """Scheduler x scene rows from trials (columns scene, replicate, scheduler, participant, COLUMNS).
 
-    A study is one (scene, replicate): both arms of a replicate share its seed and so its
+    A study is one (scene, replicate): every arm of a replicate shares its seed and so its
     participants. The paper's under-8 cm count leaves out every participant with a trial of
     the study excluded for tracking (``paper_trials`` is what remains). Ratios, idle and
     stop times are means over studies of each study's mean; the ratio divides by ``fixed``'s
-    mean robot time in the same study.
+    mean robot time in the same study, so it averages over the replicates that ran ``fixed``
+    (the goal arm has more replicates than the comparisons: its others count in every column
+    but the ratio).
     """
     frame = episodes.copy()
     threshold = paper.COLLISION_THRESHOLD_M

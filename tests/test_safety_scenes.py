@@ -35,13 +35,15 @@ def test_every_scene_and_arm_loads_with_its_overrides(name: str, arm: str) -> No
                 assert getattr(config.study, key) == value
             else:
                 assert getattr(config.section(section), key) == value, (section, key)
-    assert config.safety.mode == ("ssm" if arm == "ssm" else "off")
+    assert config.safety.mode == ("off" if arm == "off" else "ssm")
+    assert config.policy_fast.distance_restriction is (arm == "safe")
 
 
-def test_both_arms_of_a_scene_share_the_seed_and_the_participants() -> None:
+def test_every_arm_of_a_scene_shares_the_seed_and_the_participants() -> None:
     scene = SCENES["boxes_2_far"]
-    off, ssm = (study_overrides(scene, ARMS[a], 4, 9)["study"] for a in ("off", "ssm"))
-    assert (off["seed"], off["participants"]) == (ssm["seed"], ssm["participants"]) == (9, 4)
+    studies = [study_overrides(scene, ARMS[a], 4, 9)["study"] for a in ARMS]
+    assert {(study["seed"], study["participants"]) for study in studies} == {(9, 4)}
+    assert [a.name for a in ARMS.values() if a.goal] == ["safe"] and ARMS["safe"].conditions == ("policy_fast",)
     assert "participants" not in study_overrides(scene, ARMS["off"], None, 9)["study"]
 
 

@@ -110,10 +110,12 @@ def _study(folder: Path, rows: list[dict], conditions: list[str], status: str = 
 def _evaluation(root: Path) -> None:
     root.mkdir()
     (root / "safety_study.json").write_text(json.dumps({"scenes": ["default"], "participants": 1, "seed": 0}))
-    for arm, conditions in (("off", ["fixed", "policy"]), ("ssm", ["policy", "policy_fast"])):
+    for arm, conditions, count in (("off", ["fixed", "policy"], 2), ("ssm", ["policy"], 2),
+                                   ("safe", ["policy_fast"], 3)):
         parent = root / "default" / arm
         parent.mkdir(parents=True)
-        studies = [{"replicate": r, "seed": 10 + r, "folder": f"replicate-{r:03d}-seed-{10 + r}"} for r in range(2)]
+        studies = [{"replicate": r, "seed": 10 + r, "folder": f"replicate-{r:03d}-seed-{10 + r}"}
+                   for r in range(count)]
         (parent / "replicates.json").write_text(json.dumps({"studies": studies}))
         for r, study in enumerate(studies):
             rows = [{"participant": 0, "condition": c, "contact": False, "kinect_min_distance_m": 0.2,
@@ -133,6 +135,9 @@ def test_the_reader_pairs_the_arms_of_a_replicate_and_leaves_out_unfinished_stud
     assert table.loc["policy+ssm"].studies == 1
     assert table.loc["policy+ssm"].robot_time_ratio == pytest.approx(40.0 / 40.0)
     assert table.loc["policy"].robot_time_ratio == pytest.approx((41 / 40 + 42 / 41) / 2)
+    # the goal arm's third replicate has no fixed beside it: counted, but not in the ratio
+    assert table.loc["policy_fast+ssm"].studies == 3 and table.loc["policy_fast+ssm"].trials == 3
+    assert table.loc["policy_fast+ssm"].robot_time_ratio == pytest.approx((40 / 40 + 41 / 41) / 2)
     line = write_tables(root, root)
     assert "1 not complete left out" in line
     assert {"safety_table.csv", "safety_goals.csv", "safety_table.md"} <= {p.name for p in root.iterdir()}
@@ -212,18 +217,22 @@ def failing_trial(config, participant: int, condition: str) -> SimpleNamespace:
 
 def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_path: Path, capsys) -> None:
     out = tmp_path / "eval"
-    args = ["--out", str(out), "--scenes", "default,row_far", "--replicates-default", "2", "--replicates-varied",
-            "1", "--participants", "2", "--jobs", "1"]
+    args = ["--out", str(out), "--scenes", "default,row_far", "--comparison-default", "1", "--comparison-varied", "1",
+            "--replicates-default", "2", "--replicates-varied", "1", "--participants", "2", "--jobs", "1"]
     assert tool.main(args, trial_fn=failing_trial) == 1
     assert tool.main(args, trial_fn=stand_in_trial) == 0
     table = pd.read_csv(out / "safety_table.csv")
     trials = table.set_index(["scene", "scheduler"])["trials"]
-    assert trials[("default", "fixed")] == 4 and trials[("row_far", "policy_fast+ssm")] == 2
+    assert trials[("default", "fixed")] == 2 and trials[("default", "policy_fast+ssm")] == 4
+    assert trials[("row_far", "policy_fast+ssm")] == 2
     assert set(table.scheduler) == {"fixed", "plan", "policy", "policy_fast", "policy+ssm", "policy_fast+ssm"}
     index = json.loads((out / "safety_study.json").read_text())
-    assert index["scenes"] == ["default", "row_far"] and index["replicates"] == {"default": 2, "row_far": 1}
-    seeds = [json.loads((out / "default" / arm / "replicates.json").read_text())["studies"] for arm in ("off", "ssm")]
-    assert [s["seed"] for s in seeds[0]] == [s["seed"] for s in seeds[1]]
-    assert tool.main([*args[:-4], "--participants", "2", "--replicates-varied", "3"], trial_fn=stand_in_trial) == 2
+    assert index["scenes"] == ["default", "row_far"]
+    assert index["replicates"] == {"default": {"off": 1, "ssm": 1, "safe": 2}, "row_far": {"off": 1, "ssm": 1, "safe": 1}}
+    seeds = {arm: [s["seed"] for s in json.loads((out / "default" / arm / "replicates.json").read_text())["studies"]]
+             for arm in ("off", "ssm", "safe")}
+    assert seeds["off"] == seeds["ssm"] == seeds["safe"][:1]  # the first replicates pair across arms
+    more = [*args, "--replicates-varied", "3"]  # the last of a repeated option counts
+    assert tool.main(more, trial_fn=stand_in_trial) == 2
     error = capsys.readouterr().err
-    assert "row_far/off/replicates.json has replicates = 1, this call 3" in error
+    assert "row_far/safe/replicates.json has replicates = 1, this call 3" in error

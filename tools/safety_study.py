@@ -1,17 +1,22 @@
-"""The replicated safety evaluation of issue 20: every scene x both study arms, K replicates each.
+"""The replicated safety evaluation of issue 20: every scene x every study arm, K replicates each.
 
 For each scene of ``teaming.study.scenes.safety_scenes()`` (the default lab, the varied
-layouts, trackers and populations) this runs K replicated studies
+layouts, trackers and populations) this runs replicated studies
 (``teaming.study.replicates.run_replicates``, the code path of ``python -m teaming.run
 --replicates K``) of each arm of ``teaming.study.scenes.ARMS``: ``off`` (fixed, plan,
-policy, policy_fast, ``[safety] mode = "off"``) and ``ssm`` (policy and policy_fast under
-speed and separation monitoring, policy_fast with its restriction by distance). Both arms
-of a replicate have the same seed, so the same participants. Studies go to
-``DIR/<scene>/<arm>/replicate-NNN-seed-S/``; a second call with the same options finishes
-what is missing. Then ``python -m analysis.safety_table DIR`` writes the table.
+policy, policy_fast, ``[safety] mode = "off"``), ``ssm`` (policy under speed and separation
+monitoring) and ``safe`` (the fast safe scheduler: policy_fast under the monitor with its
+restriction by distance). Issue 20's goals are judged on ``safe``, which gets
+``--replicates-default`` / ``--replicates-varied`` studies (100 and 20, the issue's counts);
+the comparisons ``off`` and ``ssm`` get ``--comparison-default`` / ``--comparison-varied``
+(10 and 3). Every arm of a replicate has the same seed, so the same participants, and
+replicate seeds do not depend on K, so the first comparison replicates pair with the first
+goal ones. Studies go to ``DIR/<scene>/<arm>/replicate-NNN-seed-S/``; a second call with the
+same options finishes what is missing. Then ``python -m analysis.safety_table DIR`` writes
+the table.
 
 Usage: python tools/safety_study.py --out DIR [--replicates-default K] [--replicates-varied K]
-       [--participants N] [--scenes a,b] [--jobs J] [--seed S]
+       [--comparison-default K] [--comparison-varied K] [--participants N] [--scenes a,b] [--jobs J] [--seed S]
 Exit status: 0 done, 1 some trial failed (the rest are saved), 2 a mistake in the options
 (found before any study runs).
 """
@@ -35,6 +40,10 @@ REPLICATES_DEFAULT = 100
 """Issue 20: at least 100 studies of the default scene."""
 REPLICATES_VARIED = 20
 """Issue 20: at least 20 studies of each varied scene."""
+COMPARISON_DEFAULT = 10
+"""Studies of the comparison arms (off, ssm) on the default scene: a prior of this evaluation's budget."""
+COMPARISON_VARIED = 3
+"""Studies of the comparison arms on each varied scene (78 trials of each scheduler)."""
 
 
 def _scene_list(text: str) -> list[str]:
@@ -54,9 +63,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help="output folder (one sub-folder per scene and arm; rerun to finish it)")
     parser.add_argument("--replicates-default", type=positive_integer, default=REPLICATES_DEFAULT, metavar="K",
-                        help="replicated studies of the default scene (default %(default)s)")
+                        help="studies of the goal arm (the fast safe scheduler) on the default scene "
+                             "(default %(default)s)")
     parser.add_argument("--replicates-varied", type=positive_integer, default=REPLICATES_VARIED, metavar="K",
-                        help="replicated studies of each varied scene (default %(default)s)")
+                        help="studies of the goal arm on each varied scene (default %(default)s)")
+    parser.add_argument("--comparison-default", type=positive_integer, default=COMPARISON_DEFAULT, metavar="K",
+                        help="studies of each comparison arm (off, ssm) on the default scene (default %(default)s)")
+    parser.add_argument("--comparison-varied", type=positive_integer, default=COMPARISON_VARIED, metavar="K",
+                        help="studies of each comparison arm on each varied scene (default %(default)s)")
     parser.add_argument("--participants", type=positive_integer, default=None, metavar="N",
                         help="participants per study (default: the paper's study's, 26)")
     parser.add_argument("--scenes", type=_scene_list, default=None, metavar="A,B",
@@ -75,8 +89,12 @@ def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
     batches = []
     for name in args.scenes or list(safety_scenes()):
         scene = safety_scenes()[name]
-        count = args.replicates_default if name == DEFAULT_SCENE else args.replicates_varied
+        default = name == DEFAULT_SCENE
         for arm in ARMS.values():
+            if arm.goal:
+                count = args.replicates_default if default else args.replicates_varied
+            else:
+                count = args.comparison_default if default else args.comparison_varied
             config = load_experiment(None, study_overrides(scene, arm, args.participants, args.seed))
             batches.append((name, arm.name, config, count))
     return batches
@@ -149,7 +167,8 @@ def main(argv: Sequence[str] | None = None, trial_fn: Any = None) -> int:
         participants = args.participants or batches[0][2].study.participants
         record = {"package": "teaming", "participants": participants, "seed": args.seed,
                   "scenes": list(dict.fromkeys(b[0] for b in batches)),
-                  "replicates": {b[0]: b[3] for b in batches}}
+                  "replicates": {scene: {b[1]: b[3] for b in batches if b[0] == scene}
+                                 for scene in dict.fromkeys(b[0] for b in batches)}}
         check_folder(args.out, batches, record)
     except (ConfigError, ValueError) as exc:
         print(f"{PROG}: error: {' '.join(str(exc).split())}", file=sys.stderr)

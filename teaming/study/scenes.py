@@ -1,9 +1,9 @@
 """The named scenes of the replicated safety evaluation (issue 20): each a set of config overrides.
 
 A scene is what a user changes about the lab, the sensor or the people, not the robot:
-the row of boxes, the hand tracker, the population. Every scene runs the same two study
-arms (``ARMS``): the paper's robots and ``policy_fast`` with ``[safety] mode = "off"``, then
-``policy`` and the fast safe scheduler under speed and separation monitoring. How the set
+the row of boxes, the hand tracker, the population. Every scene runs the same three study
+arms (``ARMS``): the paper's robots and ``policy_fast`` with ``[safety] mode = "off"``,
+``policy`` under speed and separation monitoring, and the fast safe scheduler. How the set
 was chosen (the ends and middle of what validation accepts, a Latin hypercube of the
 tracker's axes): docs/safety.md, "The replicated evaluation".
 """
@@ -32,23 +32,27 @@ class Scene:
 @dataclass(frozen=True)
 class Arm:
     """One study per replicate and scene: the ``conditions`` it runs, the ``overrides`` it adds,
-    and the ``suffix`` its conditions carry in the table (``policy`` -> ``policy+ssm``)."""
+    the ``suffix`` its conditions carry in the table (``policy`` -> ``policy+ssm``), and whether it
+    is the ``goal`` arm, the one issue 20's goals are judged on (it gets the larger replicate counts)."""
 
     name: str
     conditions: tuple[str, ...]
     overrides: Overrides
     suffix: str
+    goal: bool = False
 
 
 ARMS: Mapping[str, Arm] = MappingProxyType({
     "off": Arm("off", ("fixed", "plan", "policy", "policy_fast"), {}, ""),
-    # [safety] is study-wide, so the monitored schedulers are a second study with the same seeds (the
-    # same participants). The fast safe scheduler of issue 20 is policy_fast under the monitor with its
-    # restriction by distance; the paper's policy runs under the monitor as it is.
-    "ssm": Arm("ssm", ("policy", "policy_fast"),
-               {"safety": {"mode": "ssm"}, "policy_fast": {"distance_restriction": True}}, "+ssm"),
+    # [safety] is study-wide, so the monitored schedulers are other studies with the same seeds (the
+    # same participants). The paper's policy runs under the monitor as it is; the fast safe scheduler
+    # of issue 20 is policy_fast under the monitor with its restriction by distance, an arm of its own
+    # so that its many replicates do not need as many of the comparisons.
+    "ssm": Arm("ssm", ("policy",), {"safety": {"mode": "ssm"}}, "+ssm"),
+    "safe": Arm("safe", ("policy_fast",), {"safety": {"mode": "ssm"}, "policy_fast": {"distance_restriction": True}},
+                "+ssm", goal=True),
 })
-"""The two study arms every scene runs, by name."""
+"""The study arms every scene runs, by name."""
 
 FAST_SAFE = "policy_fast+ssm"
 """The table's name of the fast safe scheduler, the one issue 20's goals are for."""

@@ -68,7 +68,8 @@ class MeasureJudgement:
     ``descriptive``: summary_table rows (metric = column) of each outcome column;
     ``anova``: anova_table rows of the same; ``excluded``: participant, reason (out of
     the fluency measures); ``n_participants``: with every one of the three conditions;
-    ``missing``: outcome columns the study does not have.
+    ``missing``: outcome columns the study does not have; ``further``: the verdicts of
+    :data:`teaming.paper.FURTHER_FINDINGS` (on columns the seven already test).
     """
 
     measures: str
@@ -79,6 +80,7 @@ class MeasureJudgement:
     excluded: pd.DataFrame
     n_participants: int
     missing: tuple[str, ...]
+    further: tuple[paper.Verdict, ...] = ()
 
 
 def _counts(frame: pd.DataFrame, column: str) -> tuple[dict[str, int], dict[str, int]]:
@@ -141,7 +143,7 @@ def judge_measures(episodes: pd.DataFrame, measures: str, alpha: float = paper.A
     )
     n = int(three["participant"].nunique())
     return MeasureJudgement(measures, summary, paper.judge(summary), descriptive_frame, anova_frame, excluded, n,
-                            tuple(missing))
+                            tuple(missing), paper.judge_further(summary))
 
 
 OTHER_COLUMNS = ["condition", "metric", "versus", "n", "mean_condition", "mean_versus", "difference", "T", "p_unc",

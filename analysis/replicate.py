@@ -24,7 +24,7 @@ from analysis.document import Block, BulletList, Heading, Paragraph, Table, to_m
 from analysis.load import FINISHED_STATUS, ResultsError
 from analysis.protocol import PAPER_CONDITIONS
 from analysis.replicates_folder import read_records, study_folders
-from analysis.replication import StudyRecord, exclusion_summary, others_table, replication_table
+from analysis.replication import StudyRecord, exclusion_summary, further_table, others_table, replication_table
 from teaming import paper
 from teaming.arguments import OneLineParser
 
@@ -44,6 +44,20 @@ def probability_frame(table: pd.DataFrame, measures: str) -> pd.DataFrame:
         "median power": [text.number(x) if not math.isnan(x) else "-" for x in rows["median_power"]],
         "probability [95% CI]": [_interval(r.probability, r.ci_low, r.ci_high) for r in rows.itertuples()],
     })  # fmt: skip
+
+
+def further_frame(further: pd.DataFrame) -> pd.DataFrame:
+    """The md's table of the further findings: one row per finding and measure set, or one per finding
+    where both measure sets judge it alike (a duration does not depend on how distance is measured)."""
+    rows = []
+    for _, group in further.groupby("finding", sort=True):
+        same = group[["studies", "reproduced", "disagreed", "not_testable"]].nunique().eq(1).all()
+        for r in (group.head(1) if same else group).itertuples():
+            rows.append({"#": r.finding, "the paper": r.statement, "paper's numbers": r.paper,
+                         "measures": "both" if same else r.measures, "studies": r.studies, "reproduced": r.reproduced,
+                         "disagreed": r.disagreed, "not testable": r.not_testable,
+                         "probability [95% CI]": _interval(r.probability, r.ci_low, r.ci_high)})
+    return pd.DataFrame(rows)
 
 
 def effects_frame(table: pd.DataFrame, measures: str) -> pd.DataFrame:
@@ -71,7 +85,7 @@ def _exclusion_line(excluded: dict[str, float], n_studies: int) -> str:
 
 
 def replication_blocks(parent: Path, table: pd.DataFrame, records: Sequence[StudyRecord], left_out: dict[str, int],
-                       others: pd.DataFrame, alpha: float) -> list[Block]:
+                       others: pd.DataFrame, alpha: float, further: pd.DataFrame | None = None) -> list[Block]:
     """The replication page as document blocks."""
     excluded = exclusion_summary(records)
     left = ", ".join(f"{n} with status {s!r}" for s, n in left_out.items())
@@ -98,6 +112,13 @@ def replication_blocks(parent: Path, table: pd.DataFrame, records: Sequence[Stud
             Table(effects_frame(table, name), "Pooled effect: per condition the mean over studies of the study means "
                   "[95% t interval] (pooled SD), beside the paper's mean (SD); outcome 2 counts trials with a collision "
                   "per study; median rm-ANOVA F and p over studies, and the share of studies with p < alpha."),
+        ]
+    if further is not None and len(further):
+        blocks += [
+            Heading("Two further findings of the paper", 2),
+            Paragraph("Significant results of the paper's teaming study that its seven outcomes leave out, judged "
+                      "the same way (main effect and every named Holm pair significant, in the paper's direction)."),
+            Table(further_frame(further), "How often each further finding is reproduced."),
         ]
     blocks.append(Heading("Other conditions against the paper's three", 2))
     if len(others):
@@ -167,10 +188,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         others = others_table(records)
         if len(others):
             others.to_csv(out / "replication_others.csv", index=False)
-        blocks = replication_blocks(args.parent, table, records, left_out, others, args.alpha)
+        further = further_table(records)
+        further.to_csv(out / "replication_further.csv", index=False)
+        blocks = replication_blocks(args.parent, table, records, left_out, others, args.alpha, further)
         (out / "replication.md").write_text(to_markdown(blocks))
         write_figure(table, out / "replication.png")
-        print(f"wrote replication.csv, replication.md and replication.png in {out} ({len(records)} studies"
+        print(f"wrote replication.csv, replication_further.csv, replication.md and replication.png in {out} "
+              f"({len(records)} studies"
               + (f", {sum(left_out.values())} not complete left out" if left_out else "") + ")")
 
     return cli.run(parser.prog, run)

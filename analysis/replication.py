@@ -47,7 +47,10 @@ def mean_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> tu
     mean = float(x.mean())
     if x.size < 2:
         return mean, math.nan, math.nan
-    low, high = t.interval(confidence, x.size - 1, loc=mean, scale=x.std(ddof=1) / math.sqrt(x.size))
+    scale = float(x.std(ddof=1)) / math.sqrt(x.size)
+    if scale == 0.0:  # every value the same (policy's 0 % under 8 cm): the interval is that value
+        return mean, mean, mean
+    low, high = t.interval(confidence, x.size - 1, loc=mean, scale=scale)
     return mean, float(low), float(high)
 
 
@@ -64,7 +67,8 @@ class StudyRecord:
     ``participants``: with all three conditions; ``others``: other-condition comparisons
     on the paper's measures (:func:`analysis.protocol.other_conditions`); ``powers``:
     (measures, outcome id) -> the power the study had to find a difference the size of the
-    equivalence margin (the nulls, outcomes 5 and 6, only).
+    equivalence margin (the nulls, outcomes 5 and 6, only); ``further``: (measures, finding
+    id) -> verdict kind of :data:`teaming.paper.FURTHER_FINDINGS`.
     """
 
     seed: int | None
@@ -76,6 +80,7 @@ class StudyRecord:
     excluded: dict[str, float]
     others: pd.DataFrame
     powers: dict[tuple[str, int], float] = field(default_factory=dict)
+    further: dict[tuple[str, int], str] = field(default_factory=dict)
 
 
 def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
@@ -85,7 +90,7 @@ def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
     three = [c for c in results.conditions if c in PAPER_CONDITIONS]
     kept, _ = complete_participants(results.episodes, three, results.failed_trials)
     everyone, _ = complete_participants(results.episodes, results.conditions, results.failed_trials)
-    verdicts, means, variances, tests, excluded, powers = {}, {}, {}, {}, {}, {}
+    verdicts, means, variances, tests, excluded, powers, further = {}, {}, {}, {}, {}, {}, {}
     participants = 0
     for name in paper.MEASURE_SETS:
         judgement = judge_measures(kept, name, alpha)
@@ -95,6 +100,7 @@ def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
         descriptive = judgement.descriptive.set_index(["metric", "condition"])
         anova = judgement.anova.set_index("metric")
         summary = judgement.summary
+        further.update({(name, v.outcome_id): v.verdict for v in judgement.further})
         for outcome, verdict in zip(paper.OUTCOMES, judgement.verdicts):
             verdicts[(name, outcome.id)] = verdict.verdict
             column = verdict.metric
@@ -111,7 +117,7 @@ def study_record(results: Results, alpha: float = paper.ALPHA) -> StudyRecord:
                 powers[(name, outcome.id)] = float(summary.power[column])
     others = other_conditions(everyone, results.conditions, "paper", alpha)
     return StudyRecord(results.manifest.get("seed"), participants, verdicts, means, variances, tests, excluded, others,
-                       powers)
+                       powers, further)
 
 
 VERDICT_KINDS = ("agrees", "disagrees", "not significant", "not testable")
@@ -173,6 +179,24 @@ def replication_table(records: Sequence[StudyRecord], alpha: float = paper.ALPHA
                 **_paper_numbers(outcome),
             )
             rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def further_table(records: Sequence[StudyRecord]) -> pd.DataFrame:
+    """One row per (further finding, measure set) of :data:`teaming.paper.FURTHER_FINDINGS`: the studies
+    where it was testable, how many reproduced it, the probability with its Wilson interval."""
+    rows = []
+    for finding in paper.FURTHER_FINDINGS:
+        for name in paper.MEASURE_SETS:
+            kinds = [r.further.get((name, finding.id), "not testable") for r in records]
+            studies = len(kinds) - kinds.count("not testable")
+            reproduced = kinds.count("agrees")
+            low, high = wilson_interval(reproduced, studies)
+            rows.append({"finding": finding.id, "measures": name, "statement": finding.sentence,
+                         "metric": finding.column(name), "paper": finding.paper, "studies": studies,
+                         "reproduced": reproduced, "probability": reproduced / studies if studies else math.nan,
+                         "ci_low": low, "ci_high": high, "disagreed": kinds.count("disagrees"),
+                         "not_testable": kinds.count("not testable")})
     return pd.DataFrame(rows)
 
 

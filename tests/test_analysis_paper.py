@@ -162,3 +162,33 @@ def test_the_metrics_collision_threshold_is_the_papers() -> None:
 
     assert MetricsConfig().collision_threshold_m == paper.COLLISION_THRESHOLD_M == 0.08
     assert "8 cm" in paper.TEAMING_METRICS["collision_pct"].label and "8 cm" in paper.OUTCOMES[0].sentence
+
+
+# --- the two further findings (significant results the seven leave out) ------------------------
+
+
+def further(summary: paper.StudySummary) -> dict[int, str]:
+    return {v.outcome_id: v.verdict for v in paper.judge_further(summary)}
+
+
+def test_the_paper_agrees_with_its_two_further_findings() -> None:
+    assert [f.id for f in paper.FURTHER_FINDINGS] == [8, 9]
+    assert further(paper_as_study()) == {8: "agrees", 9: "agrees"}
+
+
+def test_a_further_finding_needs_every_named_pair() -> None:
+    study = paper_as_study()
+    total_pair = dataclasses.replace(study, pair_p={**study.pair_p, ("total_duration_s", "plan", "policy"): 0.2})
+    assert further(total_pair) == {8: "disagrees", 9: "agrees"}
+    reason = paper.judge_further(total_pair)[0].reason
+    assert "pair is n.s. (p = 0.200)" in reason and "fixed 58.6 vs policy 65.9" in reason
+    fast_policy = dataclasses.replace(study, mean={**study.mean, ("robot_duration_s", "policy"): 45.0})
+    assert further(fast_policy) == {8: "agrees", 9: "disagrees"}
+    assert "direction reversed: plan 56.7 vs policy 45" in paper.judge_further(fast_policy)[1].reason
+
+
+def test_a_further_finding_without_a_condition_is_not_testable() -> None:
+    study = paper_as_study()
+    no_plan = dataclasses.replace(study, mean={k: v for k, v in study.mean.items() if k != ("total_duration_s", "plan")},
+                                  pair_p={**study.pair_p, ("total_duration_s", "fixed", "policy"): 0.3})
+    assert further(no_plan)[8] == "not testable"  # not testable wins over a failed pair: the study cannot judge it

@@ -42,6 +42,7 @@ def test_mean_interval_is_students() -> None:
     half = 4.302652729911275 / math.sqrt(3)  # t(0.975, 2) * sd 1 / sqrt(3)
     assert (mean, low, high) == pytest.approx((2.0, 2.0 - half, 2.0 + half))
     assert math.isnan(mean_interval([5.0])[1]) and mean_interval([5.0])[0] == 5.0
+    assert mean_interval([0.0, 0.0, 0.0]) == (0.0, 0.0, 0.0)  # no spread: the interval is the value, no warning
 
 
 def _wide(rng: np.random.Generator, n: int, shift: float, noise: float) -> pd.DataFrame:

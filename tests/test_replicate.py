@@ -67,6 +67,19 @@ def test_counts_are_the_studies_own_verdicts(parent: Path) -> None:
             assert table.loc[(outcome.id, measures), "reproduced"] == agrees
 
 
+def test_the_further_findings_count_each_studys_own_verdicts(parent: Path) -> None:
+    complete = [f for f in sorted(parent.glob("replicate-*")) if json.loads((f / "manifest.json").read_text())["status"] == "complete"]
+    table = pd.read_csv(parent / "replication_further.csv")
+    assert list(zip(table["finding"], table["measures"])) == [(f.id, m) for f in paper.FURTHER_FINDINGS
+                                                              for m in paper.MEASURE_SETS]
+    for r in table.itertuples():
+        judged = [judge_measures(load_results(f).episodes, r.measures).further[r.finding - 8].verdict for f in complete]
+        assert (r.reproduced, r.disagreed, r.not_testable) == (judged.count("agrees"), judged.count("disagrees"),
+                                                              judged.count("not testable"))
+        assert (r.ci_low, r.ci_high) == pytest.approx(wilson_interval(r.reproduced, r.studies))
+    assert "## Two further findings of the paper" in (parent / "replication.md").read_text()
+
+
 def test_the_nulls_carry_the_median_of_their_studies_power(parent: Path) -> None:
     complete = [f for f in sorted(parent.glob("replicate-*")) if json.loads((f / "manifest.json").read_text())["status"] == "complete"]
     table = pd.read_csv(parent / "replication.csv").set_index(["outcome", "measures"])

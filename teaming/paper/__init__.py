@@ -11,12 +11,21 @@ takes its collision threshold from here, and ``analysis`` judges a study with
 
 ``reported``: how a test is reported (alpha, F tests, pairs); ``teaming_study``: the
 teaming study's numbers; ``measures``: the paper's measures and the exact ones;
-``outcomes``: its seven outcomes and their checks;
+``outcomes``: its seven outcomes and their checks, and two further findings;
 ``teleoperation``: the shared-control studies' numbers. Every public name is here.
 """
 
 from teaming.paper.measures import FLUENCY_METRICS, MEASURE_SETS, MeasureSet
-from teaming.paper.outcomes import OUTCOMES, Outcome, StudySummary, Verdict, VerdictText, judge
+from teaming.paper.outcomes import (
+    FURTHER_FINDINGS,
+    OUTCOMES,
+    Outcome,
+    StudySummary,
+    Verdict,
+    VerdictText,
+    judge,
+    judge_further,
+)
 from teaming.paper.reported import ALPHA, ReportedAnova, ReportedPair
 from teaming.paper.teaming_study import (
     ANOVA_METRICS,
@@ -43,5 +52,5 @@ __all__ = [
     "COLLISION_THRESHOLD_M", "EXCLUDED_NONCOMPLIANCE", "FLUENCY_METRICS", "MEASURE_SETS", "MeasureSet", "N_FLUENCY", "N_PARTICIPANTS", "OUTCOMES", "RECRUITED",
     "SUBJECTIVE_RATINGS", "SUBJECTIVE_TABLE", "TEAMING_CONDITIONS", "TEAMING_METRICS", "TEAMING_SECTION",
     "TELEOPERATION", "TRIALS_PER_CONDITION", "Outcome", "ReportedAnova", "ReportedMetric", "ReportedPair",
-    "StudySummary", "TeleopStudy", "Verdict", "VerdictText", "judge",
+    "StudySummary", "TeleopStudy", "Verdict", "VerdictText", "judge", "FURTHER_FINDINGS", "judge_further",
 ]

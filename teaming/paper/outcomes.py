@@ -265,3 +265,48 @@ metric, which :meth:`Outcome.column` maps to the column of a measure set."""
 def judge(summary: StudySummary) -> tuple[Verdict, ...]:
     """The verdict of every outcome of :data:`OUTCOMES` on ``summary``, in order."""
     return tuple(outcome.judge(summary) for outcome in OUTCOMES)
+
+
+def _all_lower(*pairs: tuple[str, str]) -> Callable[[StudySummary, str], tuple[VerdictText, str]]:
+    """A check that every pair ``(lower, higher)`` is significantly in the paper's direction
+    (:func:`_lower` on each): it agrees when all do, is not testable when any is, else disagrees."""
+
+    def check(s: StudySummary, metric: str) -> tuple[VerdictText, str]:
+        found = [_lower(s, metric, lower, higher) for lower, higher in pairs]
+        reasons = "; ".join(reason for _, reason in found)
+        for kind in ("not testable", "disagrees"):
+            if any(verdict == kind for verdict, _ in found):
+                return kind, reasons
+        return "agrees", reasons
+
+    return check
+
+
+FURTHER_FINDINGS: tuple[Outcome, ...] = (
+    Outcome(
+        8,
+        "total_duration_s",
+        "The whole task took significantly longer with the policy than with fixed and than with plan.",
+        "fixed 58.6 s (14.1), plan 60.6 s (7.1) < policy 65.9 s (6.3); F(2, 50) = 4.887, p = 0.012; "
+        "pairs p = 0.026, 0.032",
+        TEAMING_SECTION,
+        _all_lower(("fixed", "policy"), ("plan", "policy")),
+    ),
+    Outcome(
+        9,
+        "robot_duration_s",
+        "The robot was slowest with the policy: fixed < plan < policy, every pair significant.",
+        "fixed 46.4 s (3.5) < plan 56.7 s (6.0) < policy 64.6 s (5.3); F(2, 50) = 79.653, p < 0.001; "
+        "all pairs p < 0.001",
+        TEAMING_SECTION,
+        _all_lower(("fixed", "plan"), ("plan", "policy"), ("fixed", "policy")),
+    ),
+)
+"""Two significant results of the paper's Sec. 5.1.6 that its list of seven outcomes leaves out
+(PAPER_NOTES: "a simulator should also be judged on" them), judged like the seven but reported
+apart from them, so that the seven keep their numbers."""
+
+
+def judge_further(summary: StudySummary) -> tuple[Verdict, ...]:
+    """The verdict of every finding of :data:`FURTHER_FINDINGS` on ``summary``, in order."""
+    return tuple(finding.judge(summary) for finding in FURTHER_FINDINGS)

@@ -68,7 +68,7 @@ def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
                     continue
                 episodes = load_results(folder, min_conditions=1).episodes  # an arm may run one scheduler
                 frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
-                frames.append(frame.assign(scene=scene, replicate=replicate,
+                frames.append(frame.assign(scene=scene, replicate=replicate, arm=arm.name,
                                            scheduler=frame["condition"] + arm.suffix).drop(columns="condition"))
     if not frames:
         raise ResultsError(f"{root}: no complete study yet (run tools/safety_study.py --out {root})")
@@ -87,18 +87,21 @@ def _sum_if_any(values: pd.Series) -> float:
 def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) -> pd.DataFrame:
     """Scheduler x scene rows from trials (columns scene, replicate, scheduler, participant, COLUMNS).
 
-    A study is one (scene, replicate): every arm of a replicate shares its seed and so its
-    participants. The paper's under-8 cm count leaves out every participant with a trial of
-    the study excluded for tracking (``paper_trials`` is what remains). Ratios, idle and
+    A study is one arm of one (scene, replicate); every arm of a replicate shares its seed and
+    so its participants. The paper's under-8 cm count leaves out every participant with a trial
+    of the study excluded for tracking (``paper_trials`` is what remains; without an ``arm``
+    column a replicate counts as one study). Ratios, idle and
     stop times are means over studies of each study's mean; the ratio divides by ``fixed``'s
     mean robot time in the same study, so it averages over the replicates that ran ``fixed``
     (the goal arm has more replicates than the comparisons: its others count in every column
-    but the ratio).
+    but the ratio; ``ratio_studies`` says how many studies the ratio rests on).
     """
     frame = episodes.copy()
     threshold = paper.COLLISION_THRESHOLD_M
-    excluded = _flag(frame["tracking_excluded"]).groupby([frame["scene"], frame["replicate"], frame["participant"]]) \
-        .transform("any")
+    # the paper's exclusion is per participant of a study: one arm of a replicate (arms run other
+    # replicate counts, so pooling them would let the comparisons' count decide the goal arm's)
+    study = [frame["scene"], frame["replicate"], frame["participant"]] + ([frame["arm"]] if "arm" in frame else [])
+    excluded = _flag(frame["tracking_excluded"]).groupby(study).transform("any")
     frame["paper_kept"] = ~excluded
     frame["under_paper"] = frame["paper_kept"] & (pd.to_numeric(frame["kinect_min_distance_m"]) < threshold)
     frame["under_exact"] = pd.to_numeric(frame["min_distance_m"]) < threshold
@@ -118,6 +121,7 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
         studies=("replicate", "nunique"), trials=("trials", "sum"), contact_trials=("contact_trials", "sum"),
         under_8cm_paper=("under_8cm_paper", "sum"), paper_trials=("paper_trials", "sum"),
         under_8cm_exact=("under_8cm_exact", "sum"), robot_time_ratio=("robot_time_ratio", "mean"),
+        ratio_studies=("robot_time_ratio", "count"),
         idle_s=("idle_s", "mean"), protective_stop_s=("protective_stop_s", "mean"),
         ssm_violations=("ssm_violations", _sum_if_any),
         ssm_violation_trials=("ssm_violation_trials", _sum_if_any)).reset_index()
@@ -162,11 +166,12 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
             misses.append(f"{int(row.studies)} of the {needed} studies needed")
         rows.append({"scene": row.scene, "scheduler": scheduler, "studies": int(row.studies),
                      "studies_needed": needed, "contact_trials": int(row.contact_trials),
-                     "under_8cm_paper": int(row.under_8cm_paper), "robot_time_ratio": ratio, "idle_s": idle,
+                     "under_8cm_paper": int(row.under_8cm_paper), "robot_time_ratio": ratio,
+                     "ratio_studies": int(getattr(row, "ratio_studies", row.studies)), "idle_s": idle,
                      "goals_met": goals_met, "met": not misses, "shortfall": "; ".join(misses) or "-"})
     return pd.DataFrame(rows, columns=["scene", "scheduler", "studies", "studies_needed", "contact_trials",
-                                       "under_8cm_paper", "robot_time_ratio", "idle_s", "goals_met", "met",
-                                       "shortfall"])
+                                       "under_8cm_paper", "robot_time_ratio", "ratio_studies", "idle_s", "goals_met",
+                                       "met", "shortfall"])
 
 
 def _shown(frame: pd.DataFrame) -> pd.DataFrame:

@@ -9,8 +9,14 @@ per-trial files. ``analysis`` reads ``DEST`` as it reads ``SOURCE``, and
 finished, so a campaign can be archived or moved to another machine and
 finished there (``teaming.study.summary``).
 
-Exit status: 0 done; 2 a user's mistake (no such folder, no study in it, DEST
-inside SOURCE), one line on stderr.
+A study whose place in ``DEST`` is already a full results folder (with per-trial
+records) is left alone, so restoring an archive over a running campaign is safe.
+``analysis.stats``, ``figures``, ``report``, ``replicate``, ``safety_table`` and
+``populations`` read a kept copy; ``analysis.timeline`` and the viewer's replays
+need the per-tick logs.
+
+Exit status: 0 done; 2 a user's mistake (no such folder, no study in it, DEST a
+file, inside SOURCE or holding it, DEST not writable), one line on stderr.
 """
 
 from __future__ import annotations
@@ -47,8 +53,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ResultsFolderError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        print(f"{PROG}: error: {args.dest}: cannot write there ({error.strerror or type(error).__name__}); "
+              "expected a folder this user can create and write", file=sys.stderr)
+        return 2
     studies = "study" if len(kept.kept) == 1 else "studies"
     print(f"kept {len(kept.kept)} complete {studies} and {len(kept.index_files)} index files in {args.dest}")
+    if kept.not_replaced:
+        print(f"left alone {len(kept.not_replaced)} full results folders in {args.dest} (they have their own "
+              "per-trial records)", file=sys.stderr)
     if kept.skipped:
         statuses = Counter(status for _, status in kept.skipped)
         shown = ", ".join(str(folder) for folder, _ in kept.skipped[:3]) + (", ..." if len(kept.skipped) > 3 else "")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -42,7 +43,9 @@ def test_mean_interval_is_students() -> None:
     half = 4.302652729911275 / math.sqrt(3)  # t(0.975, 2) * sd 1 / sqrt(3)
     assert (mean, low, high) == pytest.approx((2.0, 2.0 - half, 2.0 + half))
     assert math.isnan(mean_interval([5.0])[1]) and mean_interval([5.0])[0] == 5.0
-    assert mean_interval([0.0, 0.0, 0.0]) == (0.0, 0.0, 0.0)  # no spread: the interval is the value, no warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no spread: the interval is the value, and scipy is not asked (it warns)
+        assert mean_interval([0.0, 0.0, 0.0]) == (0.0, 0.0, 0.0)
 
 
 def _wide(rng: np.random.Generator, n: int, shift: float, noise: float) -> pd.DataFrame:

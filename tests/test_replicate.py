@@ -73,7 +73,8 @@ def test_the_further_findings_count_each_studys_own_verdicts(parent: Path) -> No
     assert list(zip(table["finding"], table["measures"])) == [(f.id, m) for f in paper.FURTHER_FINDINGS
                                                               for m in paper.MEASURE_SETS]
     for r in table.itertuples():
-        judged = [judge_measures(load_results(f).episodes, r.measures).further[r.finding - 8].verdict for f in complete]
+        judged = [next(v.verdict for v in judge_measures(load_results(f).episodes, r.measures).further
+                       if v.outcome_id == r.finding) for f in complete]
         assert (r.reproduced, r.disagreed, r.not_testable) == (judged.count("agrees"), judged.count("disagrees"),
                                                               judged.count("not testable"))
         assert (r.ci_low, r.ci_high) == pytest.approx(wilson_interval(r.reproduced, r.studies))

@@ -138,6 +138,27 @@ def test_the_reader_pairs_the_arms_of_a_replicate_and_leaves_out_unfinished_stud
     # the goal arm's third replicate has no fixed beside it: counted, but not in the ratio
     assert table.loc["policy_fast+ssm"].studies == 3 and table.loc["policy_fast+ssm"].trials == 3
     assert table.loc["policy_fast+ssm"].robot_time_ratio == pytest.approx((40 / 40 + 41 / 41) / 2)
+    assert table.loc["policy_fast+ssm"].ratio_studies == 2 and table.loc["policy"].ratio_studies == 2
+    goals = goals_table(table.reset_index())
+    assert goals.set_index("scheduler").loc["policy_fast+ssm", "ratio_studies"] == 2
+
+
+def test_the_paper_exclusion_is_per_study_not_pooled_over_the_arms(tmp_path: Path) -> None:
+    """A participant whose off-arm trial lost the hand too long leaves that study's paper count, not
+    the goal arm's (the arms run other replicate counts: pooling would let those decide the goal)."""
+    root = tmp_path / "eval"
+    _evaluation(root)
+    off = root / "default" / "off" / "replicate-000-seed-10" / "episodes.csv"
+    table = pd.read_csv(off)
+    table["tracking_excluded"] = True
+    table.to_csv(off, index=False)
+    safe = root / "default" / "safe" / "replicate-000-seed-10" / "episodes.csv"
+    near = pd.read_csv(safe).assign(kinect_min_distance_m=0.05)
+    near.to_csv(safe, index=False)
+    frame, scenes, _ = read_episodes(root)
+    result = safety_table(frame, scenes).set_index("scheduler")
+    assert result.loc["fixed"].paper_trials == 1 and result.loc["fixed"].under_8cm_paper == 0  # replicate 1 only
+    assert result.loc["policy_fast+ssm"].paper_trials == 3 and result.loc["policy_fast+ssm"].under_8cm_paper == 1
     line = write_tables(root, root)
     assert "1 not complete left out" in line
     assert {"safety_table.csv", "safety_goals.csv", "safety_table.md"} <= {p.name for p in root.iterdir()}

@@ -34,7 +34,7 @@ def finished(tmp_path: Path) -> Path:
 
 def test_a_kept_study_holds_only_its_manifest_and_table(finished: Path, tmp_path: Path) -> None:
     kept = keep_summaries(finished, tmp_path / "kept")
-    assert kept.kept == [Path(".")] and kept.skipped == []
+    assert kept.kept == (Path("."),) and kept.skipped == () and kept.not_replaced == ()
     assert sorted(_files(tmp_path / "kept")) == ["episodes.csv", "manifest.json"]
     assert _files(tmp_path / "kept")["episodes.csv"] == (finished / "episodes.csv").read_bytes()
     assert is_summary(tmp_path / "kept") and not is_summary(finished)
@@ -71,8 +71,8 @@ def test_an_unfinished_study_is_left_out_and_runs_again_whole(tmp_path: Path) ->
     run_studies(studies[:1], fake_trial, metric_names=FAKE_METRICS)
     run_studies(studies[1:], failing_for_participant_1, metric_names=FAKE_METRICS)  # 'b' incomplete
     kept = keep_summaries(parent, tmp_path / "kept")
-    assert kept.kept == [Path("a")] and kept.skipped == [(Path("b"), "incomplete")]
-    assert kept.index_files == [Path("index.json")]
+    assert kept.kept == (Path("a"),) and kept.skipped == ((Path("b"), "incomplete"),)
+    assert kept.index_files == (Path("index.json"),)
     assert not (tmp_path / "kept" / "b").exists()
     moved = [(config, tmp_path / "kept" / out.name) for config, out in studies]
     outcomes = run_studies(moved, fake_trial, resume=True, metric_names=FAKE_METRICS)
@@ -82,9 +82,31 @@ def test_an_unfinished_study_is_left_out_and_runs_again_whole(tmp_path: Path) ->
     pd.testing.assert_frame_equal(outcomes[1].episodes.drop(columns=drop), fresh[0].episodes.drop(columns=drop))
 
 
-def test_keeping_into_the_source_is_refused(finished: Path) -> None:
+def test_keeping_into_the_source_or_above_it_or_onto_a_file_is_refused(finished: Path, tmp_path: Path) -> None:
     with pytest.raises(ResultsFolderError, match="inside the source"):
         keep_summaries(finished, finished / "kept")
+    with pytest.raises(ResultsFolderError, match="holds the source"):
+        keep_summaries(finished, finished.parent)
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(ResultsFolderError, match="is a file"):
+        keep_summaries(finished, tmp_path / "a-file")
+    assert not (finished.parent / "manifest.json").exists()
+
+
+def test_restoring_over_a_full_results_folder_leaves_it_alone(tmp_path: Path) -> None:
+    """The campaign restores its archive over the machine's results: a study there with its own
+    per-trial records (here interrupted, one trial short) must keep them and resume as before."""
+    archive_source = tmp_path / "elsewhere" / "s"
+    assert run(experiment(), archive_source).ok
+    keep_summaries(tmp_path / "elsewhere", tmp_path / "archive")
+    local = tmp_path / "results" / "s"
+    assert run(experiment(), local).ok
+    (local / "trials" / "0-a.json").unlink()  # one trial to run again on --resume
+    before = _files(local)
+    kept = keep_summaries(tmp_path / "archive", tmp_path / "results")
+    assert kept.kept == () and kept.not_replaced == (Path("s"),)
+    assert _files(local) == before
+    assert run(experiment(), local, resume=True).trials_run == 1
 
 
 def _cli(*args: object) -> subprocess.CompletedProcess:
@@ -108,6 +130,26 @@ def test_the_command_line_names_the_studies_it_left_out_in_one_line(tmp_path: Pa
     assert done.stderr.strip().splitlines() == [
         "left out 4 studies that are not complete (4 incomplete: s1, s2, s3, ...); each runs again, whole, "
         "on --resume"]
+
+
+def test_a_write_error_is_one_line_with_exit_2(finished: Path, tmp_path: Path, monkeypatch, capsys) -> None:
+    import teaming.study.summary as summary
+    from teaming import summaries
+
+    def denied(source, dest):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(summary, "keep_summaries", denied)
+    assert summaries.main([str(finished), str(tmp_path / "kept")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"python -m teaming.summaries: error: {tmp_path / 'kept'}: cannot write there (Permission denied); "
+                   "expected a folder this user can create and write"]
+
+
+def test_the_command_line_refuses_a_file_as_destination_in_one_line(finished: Path, tmp_path: Path) -> None:
+    (tmp_path / "a-file").write_text("")
+    done = _cli(finished, tmp_path / "a-file")
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "is a file" in done.stderr
 
 
 @pytest.mark.parametrize("case", ["missing", "empty"])

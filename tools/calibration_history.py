@@ -166,8 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help="output folder (one sub-folder per setting; rerun to finish it)")
     parser.add_argument("--replicates", type=positive_integer, default=100, metavar="K",
-                        help="replicated studies per setting; with --summary-only, the first K of each "
-                             "setting's complete studies are summarised (default %(default)s)")
+                        help="replicated studies per setting; with --summary-only, the complete studies among "
+                             "each setting's first K replicates are summarised (default %(default)s)")
     parser.add_argument("--participants", type=positive_integer, default=26, metavar="N",
                         help="participants per study (default %(default)s, the paper's)")
     parser.add_argument("--seed", type=integer, default=0, metavar="S",

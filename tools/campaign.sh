@@ -11,8 +11,8 @@
 # summaries are kept back into docs/runs/<step> (commit them). With no STEP, every step
 # in order. Per-tick logs stay in RESULTS. Exit status: 0 done, 1 a step failed, 2 a
 # mistake in the arguments.
-set -u
-cd "$(dirname "$0")/.."
+set -u -o pipefail
+project=$(cd "$(dirname "$0")/.." && pwd)
 PY=${PYTHON:-python}
 KEEP_EVERY_S=${KEEP_EVERY_S:-600}
 
@@ -36,24 +36,42 @@ if [ "${1:-}" = "--list" ]; then
   for step in "${ORDER[@]}"; do echo "$step: python ${COMMAND[$step]} RESULTS/$step"; done
   exit 0
 fi
-if [ $# -lt 1 ] || [ "${1:0:1}" = "-" ]; then
+if [ $# -lt 1 ] || [ -z "$1" ] || [ "${1:0:1}" = "-" ]; then
   echo "campaign.sh: error: expected RESULTS [STEP...] or --list (see the header of tools/campaign.sh)" >&2
   exit 2
 fi
-results=$1; shift
+case $KEEP_EVERY_S in
+  ''|*[!0-9]*|0) echo "campaign.sh: error: KEEP_EVERY_S=$KEEP_EVERY_S; expected a whole number of seconds >= 1" >&2; exit 2 ;;
+esac
+results=$(realpath -m "$1"); shift  # before the cd: a relative RESULTS is the caller's
 steps=("$@"); [ ${#steps[@]} -eq 0 ] && steps=("${ORDER[@]}")
 for step in "${steps[@]}"; do
-  [ -n "${COMMAND[$step]+x}" ] || { echo "campaign.sh: error: $step is not a step; expected one of ${ORDER[*]}" >&2; exit 2; }
+  if [ -z "$step" ] || [ -z "${COMMAND[$step]+x}" ]; then
+    echo "campaign.sh: error: '$step' is not a step; expected one of ${ORDER[*]}" >&2; exit 2
+  fi
 done
+cd "$project"
 
-keep() {  # the complete studies' summaries of RESULTS/<step> into docs/runs/<step>
-  [ -d "$results/$1" ] && $PY -m teaming.summaries "$results/$1" "docs/runs/$1" 2>/dev/null | sed "s|^|$1: |"
+run=""
+stop() {  # Ctrl-C or SIGTERM: the study saves what finished (it turns SIGTERM into an interruption)
+  [ -n "$run" ] && kill -TERM "$run" 2>/dev/null && wait "$run"
+  [ -n "${step:-}" ] && keep "$step"
+  exit 130
+}
+trap stop INT TERM
+
+keep() {  # the complete studies' summaries of RESULTS/<step> into docs/runs/<step>; says so if it fails
+  [ -d "$results/$1" ] || return 0
+  [ -n "$(find "$results/$1" -name manifest.json -print -quit)" ] || return 0
+  $PY -m teaming.summaries "$results/$1" "docs/runs/$1" 2>&1 | grep -v "^left out" | sed "s|^|$1: |" \
+    || echo "$1: keeping the summaries failed (see above)" >&2
 }
 
 status=0
 for step in "${steps[@]}"; do
   if [ -d "docs/runs/$step" ]; then
-    $PY -m teaming.summaries "docs/runs/$step" "$results/$step" | sed "s|^|$step: restored: |"
+    $PY -m teaming.summaries "docs/runs/$step" "$results/$step" 2>&1 | sed "s|^|$step: restored: |" \
+      || { echo "$step: restoring docs/runs/$step failed; not running it" >&2; status=1; continue; }
   fi
   echo "$step: $(date -u +%FT%TZ) python ${COMMAND[$step]} $results/$step"
   # shellcheck disable=SC2086
@@ -64,6 +82,7 @@ for step in "${steps[@]}"; do
     keep "$step"
   done
   wait "$run"; rc=$?
+  run=""
   keep "$step"
   echo "$step: $(date -u +%FT%TZ) exit $rc"
   [ $rc -eq 0 ] || status=1

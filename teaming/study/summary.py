@@ -58,14 +58,19 @@ def summary_table(root: Path, trials: Sequence[PlannedTrial]) -> pd.DataFrame:
 
 @dataclass(frozen=True)
 class KeptSummaries:
-    """What ``keep_summaries`` did: the studies copied and those left out (not complete)."""
+    """What ``keep_summaries`` did: the studies copied, those left out (not complete), and those
+    already whole in the destination, which are never replaced."""
 
-    kept: list[Path]
+    kept: tuple[Path, ...]
     """The complete studies' folders, relative to the source."""
-    skipped: list[tuple[Path, str]]
+    skipped: tuple[tuple[Path, str], ...]
     """The other studies' folders (relative) with their manifest status."""
-    index_files: list[Path]
+    index_files: tuple[Path, ...]
     """The parents' index files copied (relative)."""
+    not_replaced: tuple[Path, ...] = ()
+    """Complete studies of the source whose destination is a full results folder (it has
+    ``trials/`` or ``steps/``): left as they are, so that restoring an archive over a running
+    campaign never touches its own records."""
 
 
 def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] | None = None) -> KeptSummaries:
@@ -73,20 +78,27 @@ def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] 
 
     Studies that are not complete are left out (they would run again, whole, on
     ``--resume`` from ``dest``); the index files of the folders above the studies
-    (``replicates.json``, ``*.csv``, ``*.md``) are copied. ``dest`` may already
-    hold summaries: they are replaced. ResultsFolderError when ``source`` holds
-    no study or ``dest`` lies inside it.
+    (``replicates.json``, ``*.csv``, ``*.md``) are copied. Summaries already in
+    ``dest`` are replaced; a full results folder there (with ``trials/`` or
+    ``steps/``) is left alone. ResultsFolderError when ``source`` holds no study,
+    or ``dest`` is a file, lies inside ``source`` or holds it. OSError when a file
+    cannot be written.
     """
     source, dest = Path(source).resolve(), Path(dest).resolve()
     if not source.is_dir():
         raise ResultsFolderError(f"{source}: not a folder; expected a results folder or a parent of several")
+    if dest.exists() and not dest.is_dir():
+        raise ResultsFolderError(f"{dest}: is a file; expected a folder to write the summaries in")
     if dest == source or source in dest.parents:
         raise ResultsFolderError(f"{dest}: inside the source {source}; expected a folder outside it")
+    if dest in source.parents:
+        raise ResultsFolderError(f"{dest}: holds the source {source}; expected a folder outside it")
     studies = sorted(p.parent for p in source.rglob("manifest.json"))
     if not studies:
         raise ResultsFolderError(f"{source}: holds no manifest.json; expected a results folder or a parent of several")
     kept: list[Path] = []
     skipped: list[tuple[Path, str]] = []
+    not_replaced: list[Path] = []
     for study in studies:
         relative = study.relative_to(source)
         try:
@@ -97,6 +109,9 @@ def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] 
             skipped.append((relative, status))
             continue
         target = dest / relative
+        if (target / "trials").exists() or (target / "steps").exists():
+            not_replaced.append(relative)
+            continue
         target.mkdir(parents=True, exist_ok=True)
         for name in SUMMARY_FILES:
             shutil.copy2(study / name, target / name)
@@ -113,4 +128,4 @@ def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] 
                 (dest / relative).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(path, dest / relative)
                 index_files.append(relative)
-    return KeptSummaries(kept, skipped, index_files)
+    return KeptSummaries(tuple(kept), tuple(skipped), tuple(index_files), tuple(not_replaced))

@@ -18,6 +18,7 @@ KEEP_EVERY_S=${KEEP_EVERY_S:-600}
 
 declare -A COMMAND=(
   [paper-x100]="-m teaming.run gift_wrap --replicates 100 --resume --out"
+  [four-x20]="-m teaming.run gift_wrap --conditions fixed,plan,policy,policy_fast --replicates 20 --resume --out"
   [calibration-history]="tools/calibration_history.py --replicates 5 --settings free_heading,centre_clearance --out"
   [pop-careful-x10]="-m teaming.run gift_wrap_careful --replicates 10 --resume --out"
   [pop-uninstructed-x10]="-m teaming.run gift_wrap_uninstructed --replicates 10 --resume --out"
@@ -29,7 +30,7 @@ declare -A COMMAND=(
   [operator-screen-grasping]="-m analysis.sensitivity teleop_grasping --participants 10 --trajectories 4 --no-sobol --out"
   [safety]="tools/safety_study.py --out"
 )
-ORDER=(paper-x100 calibration-history pop-careful-x10 pop-uninstructed-x10 pop-distracted-x10 pop-practised-x10
+ORDER=(paper-x100 calibration-history four-x20 pop-careful-x10 pop-uninstructed-x10 pop-distracted-x10 pop-practised-x10
        sensitivity-gift teleop-grasping-x50 teleop-feeding-x50 operator-screen-grasping safety)
 
 if [ "${1:-}" = "--list" ]; then

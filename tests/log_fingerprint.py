@@ -5,8 +5,11 @@ reference trials (a 6-participant gift-wrap study in every condition, seed 0,
 and a 2-participant teleop feeding study in every method) into
 ``tests/data/log_fingerprints.json``; ``tests/test_log_fingerprints.py``
 recomputes them and compares. Besides the exact hash, each float column keeps
-its sum, so a change that moves only the last bits can be told from one that
-changes what is computed.
+its sum and the columns that are not floats their own hash, so a change that moves
+only the last bits can be told from one that changes what is computed. The exact
+hash holds only on the platform the reference was written on (``platform_key``):
+the same code on an AVX-512 machine moved column sums by up to 5e-8 relative, with
+every tick and every decision the same.
 """
 
 from __future__ import annotations
@@ -32,14 +35,36 @@ TELEOP = {"study": {"scenario": "teleop_feeding", "participants": 2, "seed": 0,
 """The reference teleop trials: 2 feeding participants x every method, seed 0."""
 
 
-def fingerprint(log: pd.DataFrame) -> dict[str, Any]:
-    """The sha256 of a log's columns and values, and the sum of each float column."""
+def _sha256(log: pd.DataFrame) -> str:
     digest = hashlib.sha256()
     digest.update(",".join(map(str, log.columns)).encode())
     digest.update(pd.util.hash_pandas_object(log, index=True).to_numpy().tobytes())
-    sums = {c: float(np.nansum(log[c].to_numpy(dtype=float)))
-            for c in log.columns if pd.api.types.is_float_dtype(log[c])}
-    return {"sha256": digest.hexdigest(), "ticks": int(len(log)), "sums": sums}
+    return digest.hexdigest()
+
+
+def platform_key() -> str:
+    """What decides the last bits of a log besides the code: the machine, the numerical libraries'
+    versions, and the SIMD extensions numpy dispatches to (an AVX-512 machine rounds some of numpy's
+    functions differently from an AVX2 one)."""
+    import platform
+    from importlib.metadata import version
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+        simd = ",".join(sorted(name for name, on in features.items() if on and name.startswith("AVX512")))
+    except ImportError:  # another numpy layout: the versions alone
+        simd = "?"
+    libraries = " ".join(f"{name} {version(name)}" for name in ("numpy", "scipy", "pybullet", "python-fcl"))
+    return f"{platform.machine()} {libraries} avx512[{simd}]"
+
+
+def fingerprint(log: pd.DataFrame) -> dict[str, Any]:
+    """The sha256 of a log's columns and values, the sha256 of its columns that are not floats
+    (the decisions: states, goals, flags), the sum of each float column, and the platform."""
+    floats = [c for c in log.columns if pd.api.types.is_float_dtype(log[c])]
+    sums = {c: float(np.nansum(log[c].to_numpy(dtype=float))) for c in floats}
+    return {"sha256": _sha256(log), "discrete_sha256": _sha256(log.drop(columns=floats)), "ticks": int(len(log)),
+            "sums": sums, "platform": platform_key()}
 
 
 def _overrides(study: dict[str, Any], *, drop_arm_dynamics: bool) -> dict[str, Any]:

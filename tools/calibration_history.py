@@ -114,19 +114,13 @@ def replicate_folders(parent: Path, count: int | None = None) -> list[Path]:
     A study still running (or stopped) is left out: its ``episodes.csv`` holds only
     the trials finished so far.
     """
+    from analysis.load import FINISHED_STATUS
+    from analysis.replicates_folder import folder_status
     from teaming.study.replicates import INDEX_FILE
-    from teaming.study.results import ManifestError, read_manifest
 
     index = json.loads((parent / INDEX_FILE).read_text())
     folders = [parent / study["folder"] for study in index["studies"]][:count]
-
-    def complete(folder: Path) -> bool:
-        try:
-            return read_manifest(folder).get("status") == "complete"
-        except ManifestError:
-            return False
-
-    return [folder for folder in folders if (folder / "episodes.csv").exists() and complete(folder)]
+    return [f for f in folders if (f / "episodes.csv").exists() and folder_status(f) == FINISHED_STATUS]
 
 
 def summarise(parents: Mapping[str, Path], count: int | None = None) -> pd.DataFrame:

@@ -134,9 +134,8 @@ def _open_run(config: Any, out_dir: Path, names: tuple[str, ...], resume: bool, 
     if resume and is_summary(folder.root):
         # finished and kept as its summary (no per-tick logs): checked against the config, never re-run
         manifest = open_folder(folder, config_json, names, resume, make=False)
-        table = summary_table(folder.root, trials)
-        rows = {f"{p}-{c}": {} for p, c in zip(table["participant"], table["condition"])}
-        return _StudyRun(config, folder, names, trials, manifest, rows, [], {}, kept_table=table)
+        table = summary_table(folder.root, trials)  # holds every planned trial, or raises
+        return _StudyRun(config, folder, names, trials, manifest, {t.key: {} for t in trials}, [], {}, kept_table=table)
     manifest = open_folder(folder, config_json, names, resume)
     rows = completed_rows(folder, trials, manifest["steps_format"], warn)
     todo = [t for t in trials if t.key not in rows]

@@ -13,7 +13,7 @@ folder) counts as finished on ``--resume``, and its table is read back as it is.
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,15 +28,20 @@ INDEX_SUFFIXES = (".json", ".csv", ".md")
 """Files beside the study folders (``replicates.json``, a campaign's tables) that are kept too."""
 
 
+def _status(folder: Path) -> str:
+    """The folder's manifest status ('unreadable' if its manifest cannot be read)."""
+    try:
+        return str(read_manifest(folder).get("status", "unknown"))
+    except ManifestError:
+        return "unreadable"
+
+
 def is_summary(root: Path) -> bool:
     """Whether ``root`` is a study kept as its summary: a ``complete`` manifest, ``episodes.csv``, no ``trials/``."""
     root = Path(root)
     if (root / "trials").exists() or not (root / "episodes.csv").is_file():
         return False
-    try:
-        return read_manifest(root).get("status") == "complete"
-    except ManifestError:
-        return False
+    return _status(root) == "complete"
 
 
 def summary_table(root: Path, trials: Sequence[PlannedTrial]) -> pd.DataFrame:
@@ -73,7 +78,7 @@ class KeptSummaries:
     campaign never touches its own records."""
 
 
-def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] | None = None) -> KeptSummaries:
+def keep_summaries(source: Path, dest: Path) -> KeptSummaries:
     """Copy the summary of every complete study under ``source`` to the same place under ``dest``.
 
     Studies that are not complete are left out (they would run again, whole, on
@@ -101,10 +106,7 @@ def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] 
     not_replaced: list[Path] = []
     for study in studies:
         relative = study.relative_to(source)
-        try:
-            status = str(read_manifest(study).get("status", "unknown"))
-        except ManifestError:
-            status = "unreadable"
+        status = _status(study)
         if status != "complete" or not (study / "episodes.csv").is_file():
             skipped.append((relative, status))
             continue
@@ -116,8 +118,6 @@ def keep_summaries(source: Path, dest: Path, *, progress: Callable[[str], None] 
         for name in SUMMARY_FILES:
             shutil.copy2(study / name, target / name)
         kept.append(relative)
-        if progress is not None:
-            progress(str(relative))
     study_set = set(studies)
     index_files: list[Path] = []
     parents = {parent for study in studies for parent in study.parents if source in (parent, *parent.parents)}

@@ -11,7 +11,7 @@ set, run through ``teaming.study.runner`` (worker processes or Ray) into
 ``OUT/morris/point-NNNN/`` and ``OUT/sobol/point-NNNN/``, each a normal results folder;
 a rerun with the same options resumes (complete points are skipped). Writes
 ``OUT/design.json``, ``OUT/<stage>/outcomes.csv`` (the factors and outcomes of every
-point), ``OUT/sensitivity.csv`` (one row per factor and outcome) and
+point), ``OUT/sensitivity.csv`` (one row per factor and outcome), ``OUT/sensitivity.md`` (the same, per outcome, as text) and
 ``OUT/figures/tornado-<outcome>.png``. The outcomes are defined in
 :mod:`analysis.sensitivity_effects` (gift wrap) and :mod:`analysis.sensitivity_teleop`; the method
 is in docs/sensitivity.md.
@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from analysis import sensitivity_report
 from analysis.sensitivity_indices import morris_table, sensitivity_table, sobol_table, top_factors, tornado
 from analysis.sensitivity_screens import Screen, check_names, screen_for
 from teaming.arguments import OneLineParser, integer, positive_integer
@@ -184,7 +185,17 @@ def analyse(args: argparse.Namespace, config: Any, factors: tuple[Factor, ...],
     for name in screen.outcome_names:
         unit, definition = screen.describe(name)
         tornado(table, name, figures / f"tornado-{name}.png", unit, f"{name}: {definition}")
-    print(f"wrote sensitivity.csv and {len(screen.outcome_names)} tornado figures in {args.out} "
+    morris_points = len(samples) // (len(factors) + 1)
+    design_line = (f"{config.study.name}: Morris over {len(factors)} factors, {morris_points} trajectories "
+                   f"({len(samples)} studies of {config.study.participants} participants)"
+                   + (f"; Sobol over {', '.join(f'`{n}`' for n in chosen)}, base {args.sobol_samples} "
+                      f"({len(sobol_y)} studies)" if sobol is not None else "; no Sobol stage")
+                   + f"; seed {seeds.seed}, common random numbers (study seed {seeds.study}).")
+    (args.out / "sensitivity.md").write_text(
+        sensitivity_report.report(table, pd.read_csv(args.out / "morris" / "outcomes.csv"), screen.outcome_names,
+                                  screen.describe, screen.directional, f"Sensitivity: {config.study.name}",
+                                  design_line), encoding="utf-8")
+    print(f"wrote sensitivity.csv, sensitivity.md and {len(screen.outcome_names)} tornado figures in {args.out} "
           f"({len(samples)} Morris points" + (f", {len(sobol_y)} Sobol points" if sobol is not None else "") + ")")
     if failed:
         print(f"{PROG}: {failed} point studies had failed trials (their points count as missing); the tracebacks "

@@ -74,26 +74,28 @@ class Effect:
     unit: str
     definition: str
     measure: Callable[[Trials], float]
+    directional: bool = False
+    """Whether a positive value is the paper's direction (False for a null's |difference| and beyond the paper)."""
 
 
 EFFECTS: tuple[Effect, ...] = (
     Effect("o1_collision_pct", 1, "% of trial time",
            "plan - policy mean kinect_collision_pct (fluency participants)",
-           lambda t: _mean(t, 1, "plan") - _mean(t, 1, "policy")),
+           lambda t: _mean(t, 1, "plan") - _mean(t, 1, "policy"), directional=True),
     Effect("o2_contact_share", 2, "share of trials",
            "share of fixed trials with contact - share of policy trials with contact",
-           lambda t: _share(t, 2, "fixed") - _share(t, 2, "policy")),
+           lambda t: _share(t, 2, "fixed") - _share(t, 2, "policy"), directional=True),
     Effect("o3_robot_duration_s", 3, "s", "plan - fixed mean robot_duration_s",
-           lambda t: _mean(t, 3, "plan") - _mean(t, 3, "fixed")),
+           lambda t: _mean(t, 3, "plan") - _mean(t, 3, "fixed"), directional=True),
     Effect("o4_idle_s", 4, "s", "fixed - policy mean idle_s",
-           lambda t: _mean(t, 4, "fixed") - _mean(t, 4, "policy")),
+           lambda t: _mean(t, 4, "fixed") - _mean(t, 4, "policy"), directional=True),
     Effect("o5_human_duration_s", 5, "s", "largest |difference| of the three methods' mean human_duration_s",
            lambda t: _spread(t, 5)),
     Effect("o6_min_distance_m", 6, "m",
            "largest |difference| of the three methods' mean kinect_min_distance_m (fluency participants)",
            lambda t: _spread(t, 6)),
     Effect("o7_total_duration_s", 7, "s", "plan - fixed mean total_duration_s",
-           lambda t: _mean(t, 7, "plan") - _mean(t, 7, "fixed")),
+           lambda t: _mean(t, 7, "plan") - _mean(t, 7, "fixed"), directional=True),
     Effect("policy_contact_share", None, "share of trials", "share of policy trials with contact (goal: 0)",
            lambda t: _share(t, 2, "policy")),
     Effect("policy_robot_time_ratio", None, "ratio",

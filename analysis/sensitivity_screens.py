@@ -33,6 +33,8 @@ class Screen:
     point_outcomes: Callable[[Path], dict[str, float]]
     reproduced: str
     """What a ``reproduced_<id>`` column is of: "outcome" (the paper's teaming outcomes) or "finding"."""
+    directional: frozenset[str] = frozenset()
+    """The effects whose positive values are the paper's direction."""
 
     def describe(self, outcome: str) -> tuple[str, str]:
         """(unit, definition) of an outcome column, for its tornado figure."""
@@ -43,15 +45,17 @@ class Screen:
 def _gift_wrap() -> Screen:
     effects = {e.name: (e.unit, e.definition) for e in sensitivity_effects.EFFECTS}
     return Screen(GIFT_WRAP, DEFAULT_FACTORS, PAPER_CONDITIONS, effects, sensitivity_effects.OUTCOME_NAMES,
-                  sensitivity_effects.point_outcomes, "outcome")
+                  sensitivity_effects.point_outcomes, "outcome",
+                  frozenset(e.name for e in sensitivity_effects.EFFECTS if e.directional))
 
 
 def _teleop(scenario: str) -> Screen:
     study = SCENARIO_STUDY[scenario]
-    effects = {e.name: (e.unit, e.definition) for e in sensitivity_teleop.teleop_effects(study)}
+    measured = sensitivity_teleop.teleop_effects(study)
+    effects = {e.name: (e.unit, e.definition) for e in measured}
     return Screen(scenario, OPERATOR_FACTORS[scenario], TELEOPERATION[study].conditions, effects,
                   sensitivity_teleop.outcome_names(study), partial(sensitivity_teleop.point_outcomes, study=study),
-                  "finding")
+                  "finding", frozenset(e.name for e in measured if e.directional))
 
 
 def scenarios() -> tuple[str, ...]:

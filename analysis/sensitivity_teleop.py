@@ -42,6 +42,8 @@ class TeleopEffect:
     unit: str
     definition: str
     measure: Callable[[pd.DataFrame], float]
+    directional: bool = False
+    """Whether a positive value is the paper's direction (a "lower" or "exceeds" finding)."""
 
 
 def _mean(trials: pd.DataFrame, condition: str, column: str) -> float:
@@ -64,13 +66,13 @@ def _finding_effect(finding: TeleopFinding) -> TeleopEffect:
     a, b, column = finding.a, finding.b, finding.column
     if finding.kind == "lower":
         return TeleopEffect(name, finding.id, unit, f"{b} - {a} mean {column}",
-                            lambda t: _mean(t, b, column) - _mean(t, a, column))
+                            lambda t: _mean(t, b, column) - _mean(t, a, column), directional=True)
     if finding.kind == "null":
         return TeleopEffect(name, finding.id, unit, f"|{a} - {b}| mean {column} (0: no difference)",
                             lambda t: abs(_mean(t, a, column) - _mean(t, b, column)))
     if finding.kind == "exceeds":
         return TeleopEffect(name, finding.id, unit, f"{a} {column} - {b} {finding.versus}, mean over participants",
-                            lambda t: _paired_excess(t, finding))
+                            lambda t: _paired_excess(t, finding), directional=True)
     raise ValueError(f"finding {finding.id}: kind = {finding.kind!r}: expected lower, null or exceeds")
 
 

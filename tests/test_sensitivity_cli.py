@@ -84,6 +84,18 @@ def test_the_outputs_are_written(analysed: Path) -> None:
     assert seeds == {design["study_seed"]}  # common random numbers: one study seed
 
 
+def test_the_report_ranks_each_outcomes_factors_from_the_table(analysed: Path) -> None:
+    text = (analysed / "sensitivity.md").read_text()
+    section = text.split("## `o3_robot_duration_s`")[1].split("\n## ")[0]
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    assert rows[0].startswith("| `planning_time_s` | 25 +- ")  # 20 s per s over 1.25 s, first
+    assert "in the paper's direction (> 0) at 12 of 12 points" in section  # plan slower at every point
+    assert "Sobol over `planning_time_s`, `switch_prob`" in text or "Sobol over `switch_prob`, `planning_time_s`" in text
+    assert "![tornado](figures/tornado-o3_robot_duration_s.png)" in section
+    null = text.split("## `o5_human_duration_s`")[1].split("\n## ")[0]
+    assert "paper's direction" not in null  # a null's |difference| has no direction
+
+
 def test_a_rerun_runs_no_point_twice_and_resumes_a_broken_one(analysed: Path) -> None:
     before = (analysed / "sensitivity.csv").read_text()
     CALLS.clear()

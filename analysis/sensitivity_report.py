@@ -1,0 +1,77 @@
+"""``sensitivity.md``: a sensitivity analysis read as text, per outcome.
+
+For each outcome of a screen (an effect or a ``reproduced_<id>`` verdict) it gives how the outcome
+spread over the Morris points (its range, and for a signed effect the share of points in the
+paper's direction), then the factors that move it most: mu* with its bootstrap half-width, the
+signed mu, sigma, and S1 / ST where Sobol ran. The numbers are those of ``sensitivity.csv`` and
+``morris/outcomes.csv``; nothing here judges them. The tornado figures are linked, not redrawn.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Collection, Sequence
+
+import pandas as pd
+
+TOP_ROWS = 6
+"""How many factors the per-outcome table lists (the tornado figure has them all)."""
+
+
+def _number(value: float, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    return f"{value:.{digits}g}"
+
+
+def outcome_spread(values: pd.Series, signed: bool) -> str:
+    """One line on an outcome over the design's points: its range and median, and where ``signed``
+    (a positive value is the paper's direction) the share of points above 0; for a 0/1 verdict the
+    share of points where it holds."""
+    finite = values.astype(float).dropna()
+    if finite.empty:
+        return "not measured at any point (not testable there)."
+    low, mid, high = finite.min(), finite.median(), finite.max()
+    text = f"over {len(finite)} points: from {_number(low)} to {_number(high)}, median {_number(mid)}"
+    if set(finite.unique()) <= {0.0, 1.0}:
+        return text + f"; holds at {int(finite.sum())} of {len(finite)} points."
+    if signed:
+        above = int((finite > 0).sum())
+        return text + f"; in the paper's direction (> 0) at {above} of {len(finite)} points."
+    return text + "."
+
+
+def factor_rows(table: pd.DataFrame, outcome: str, rows: int = TOP_ROWS) -> pd.DataFrame:
+    """The ``rows`` factors with the largest mu* on ``outcome``, largest first (NaN last)."""
+    part = table[table["outcome"] == outcome]
+    return part.sort_values("mu_star", ascending=False, na_position="last").head(rows)
+
+
+def _table(rows: pd.DataFrame) -> list[str]:
+    lines = ["| factor | mu* (95 %) | mu | sigma | S1 | ST |", "| --- | --- | --- | --- | --- | --- |"]
+    for _, row in rows.iterrows():
+        conf = row["mu_star_conf"]
+        star = _number(row["mu_star"]) + ("" if pd.isna(conf) else f" +- {_number(conf, 2)}")
+        s1 = "-" if pd.isna(row["S1"]) else f"{_number(row['S1'], 2)} +- {_number(row['S1_conf'], 2)}"
+        st = "-" if pd.isna(row["ST"]) else f"{_number(row['ST'], 2)} +- {_number(row['ST_conf'], 2)}"
+        lines.append(f"| `{row['factor']}` | {star} | {_number(row['mu'])} | {_number(row['sigma'])} | {s1} | {st} |")
+    return lines
+
+
+def report(table: pd.DataFrame, morris_outcomes: pd.DataFrame, outcomes: Sequence[str],
+           describe: Callable[[str], tuple[str, str]], signed: Collection[str], heading: str,
+           design_line: str) -> str:
+    """The Markdown text. ``table`` is ``sensitivity.csv``; ``morris_outcomes`` the Morris stage's
+    ``outcomes.csv``; ``describe`` gives an outcome's (unit, definition); ``signed`` names the
+    outcomes whose positive values are the paper's direction."""
+    lines = [f"# {heading}", "", design_line, "",
+             "mu* is the mean absolute elementary effect of moving a factor over its whole range, in the "
+             "outcome's unit (for a 0/1 verdict: how often the move flips it); mu is its signed mean; a "
+             "sigma near or above mu* means the effect depends on the other factors. S1 and ST (first and "
+             "total order Sobol indices) are shares of the outcome's variance, for the factors Sobol ran on.", ""]
+    for name in outcomes:
+        unit, definition = describe(name)
+        values = morris_outcomes[name] if name in morris_outcomes else pd.Series(dtype=float)
+        lines += [f"## `{name}`", "", f"{definition} ({unit}). Morris: " + outcome_spread(values, name in signed),
+                  "", *_table(factor_rows(table, name)), "", f"![tornado](figures/tornado-{name}.png)", ""]
+    return "\n".join(lines) + "\n"

@@ -82,7 +82,7 @@ def wide_frame(table: pd.DataFrame, measures: str) -> pd.DataFrame:
 
 def population_blocks(table: pd.DataFrame, left_out: dict[str, dict[str, int]]) -> list[Block]:
     """The page as document blocks."""
-    outcomes = "; ".join(f"{o.id}: {o.sentence}" for o in paper.OUTCOMES)
+    outcomes = "; ".join(f"{o.id}: {o.sentence.rstrip('.')}" for o in paper.OUTCOMES)
     missing = [f"{p}: {sum(n.values())} not complete left out" for p, n in left_out.items() if n]
     blocks: list[Block] = [
         Heading("The paper's outcomes per population", 1),

@@ -184,6 +184,12 @@ def _as_bool(column: pd.Series, name: str, source: str) -> pd.Series:
     return text.isin(_TRUE).where(text.notna()).astype("boolean")
 
 
+def flags(column: pd.Series) -> pd.Series:
+    """A true/false column of a loaded table as plain bools, a missing value counting as False (a
+    trial with no ``contact`` value counts as one without contact)."""
+    return column.astype("boolean").fillna(False).astype(bool)
+
+
 def metric_columns(episodes: pd.DataFrame, manifest: dict[str, Any]) -> list[str]:
     """The columns of ``episodes`` that must hold numbers: the manifest's ``metric_names``
     (every column but participant and condition without a manifest), true/false ones excepted."""

@@ -20,6 +20,7 @@ import pandas as pd
 
 from analysis.anova import NO_EFFECT, TESTED, anova_table, metric_data, pair_rows, posthoc_table, summary_table
 from analysis.equivalence import MARGINS, paired_power, tost_pairs
+from analysis.load import flags
 from teaming import paper
 
 PAPER_CONDITIONS: tuple[str, ...] = paper.TEAMING_CONDITIONS
@@ -34,11 +35,6 @@ def protocol_episodes(episodes: pd.DataFrame) -> pd.DataFrame:
     return three[three["participant"].isin(keep)].reset_index(drop=True)
 
 
-def _flags(column: pd.Series) -> pd.Series:
-    """A true/false column as plain bools (missing -> False)."""
-    return column.astype("boolean").fillna(False).astype(bool)
-
-
 def fluency_exclusions(episodes: pd.DataFrame, measures: str) -> pd.DataFrame:
     """Participants the measure set leaves out of the fluency measures: columns participant, reason.
 
@@ -50,7 +46,7 @@ def fluency_exclusions(episodes: pd.DataFrame, measures: str) -> pd.DataFrame:
     column = paper.MEASURE_SETS[measures].exclusion_column
     if column is None or column not in episodes.columns:
         return pd.DataFrame(columns=["participant", "reason"])
-    flagged = episodes[_flags(episodes[column])]
+    flagged = episodes[flags(episodes[column])]
     rows = []
     for participant, trials in flagged.groupby("participant", sort=True):
         parts = []
@@ -84,8 +80,7 @@ class MeasureJudgement:
 
 
 def _counts(frame: pd.DataFrame, column: str) -> tuple[dict[str, int], dict[str, int]]:
-    flags = frame.assign(_hit=_flags(frame[column]))
-    grouped = flags.groupby("condition")["_hit"]
+    grouped = frame.assign(_hit=flags(frame[column])).groupby("condition")["_hit"]
     return {c: int(v) for c, v in grouped.sum().items()}, {c: int(v) for c, v in grouped.size().items()}
 
 

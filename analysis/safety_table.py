@@ -23,7 +23,7 @@ import pandas as pd
 
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, load_results
+from analysis.load import FINISHED_STATUS, ResultsError, flags, load_results
 from analysis.replicates_folder import folder_status, study_folders
 from teaming import paper
 from teaming.arguments import OneLineParser
@@ -75,10 +75,6 @@ def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
     return pd.concat(frames, ignore_index=True), scenes, left_out
 
 
-def _flag(column: pd.Series) -> pd.Series:
-    return column.astype("boolean").fillna(False).astype(bool)
-
-
 def _sum_if_any(values: pd.Series) -> float:
     """The sum of the values that are there; NaN if none is (the monitor was off: not zero)."""
     return float(pd.to_numeric(values).sum(min_count=1))
@@ -101,11 +97,11 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
     # the paper's exclusion is per participant of a study: one arm of a replicate (arms run other
     # replicate counts, so pooling them would let the comparisons' count decide the goal arm's)
     study = [frame["scene"], frame["replicate"], frame["participant"]] + ([frame["arm"]] if "arm" in frame else [])
-    excluded = _flag(frame["tracking_excluded"]).groupby(study).transform("any")
+    excluded = flags(frame["tracking_excluded"]).groupby(study).transform("any")
     frame["paper_kept"] = ~excluded
     frame["under_paper"] = frame["paper_kept"] & (pd.to_numeric(frame["kinect_min_distance_m"]) < threshold)
     frame["under_exact"] = pd.to_numeric(frame["min_distance_m"]) < threshold
-    frame["contact"] = _flag(frame["contact"])
+    frame["contact"] = flags(frame["contact"])
     frame["ssm_violation_trial"] = pd.to_numeric(frame["ssm_violations"]).gt(0).where(
         frame["ssm_violations"].notna())
     studies = frame.groupby(["scene", "replicate", "scheduler"], sort=False).agg(

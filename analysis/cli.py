@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Callable
 
@@ -54,8 +56,27 @@ def warn_if_unfinished(prog: str, results: Results) -> None:
         print(f"{prog}: warning: {note}", file=sys.stderr)
 
 
+ANALYSIS_EXTRA: tuple[str, ...] = ("pingouin", "matplotlib", "statsmodels", "tabulate")
+"""The modules of the ``analysis`` extra (setup.cfg), which the analysis CLIs import as they go."""
+
+
+def missing_extra(modules: Sequence[str] = ANALYSIS_EXTRA) -> str | None:
+    """The one-line complaint when a module of ``modules`` is not installed, else None; asked before
+    any work, so that a CLI does not fail with a traceback after it has read (or run) everything."""
+    missing = [name for name in modules if importlib.util.find_spec(name) is None]
+    if not missing:
+        return None
+    return (f"needs the analysis extra ({', '.join(missing)} not installed); expected it installed: "
+            'pip install "teaming[analysis]"')
+
+
 def run(prog: str, body: Callable[[], None]) -> int:
-    """Runs ``body``; a :class:`ResultsError` or a file-system error becomes one stderr line and status 2."""
+    """Runs ``body``; a missing analysis extra, a :class:`ResultsError` or a file-system error becomes one
+    stderr line and status 2 (the extra is checked before ``body`` starts)."""
+    missing = missing_extra()
+    if missing is not None:
+        print(f"{prog}: error: {missing}", file=sys.stderr)
+        return 2
     try:
         body()
     except ResultsError as error:

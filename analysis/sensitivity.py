@@ -35,6 +35,7 @@ import numpy as np
 import pandas as pd
 
 from analysis import sensitivity_report
+from analysis.cli import missing_extra
 from analysis.sensitivity_indices import morris_table, sensitivity_table, sobol_table, top_factors, tornado
 from analysis.sensitivity_screens import Screen, check_names, screen_for
 from teaming.arguments import OneLineParser, integer, positive_integer
@@ -220,6 +221,9 @@ def main(argv: Sequence[str] | None = None, trial_fn: TrialFn | None = None) -> 
     args = build_parser().parse_args(argv)
     if args.executor == "ray" and importlib.util.find_spec("ray") is None:
         return _error('--executor ray needs Ray: pip install "teaming[ray]"')
+    missing = None if args.list_factors else missing_extra()
+    if missing is not None:  # the tables and figures need it: say so before the first study, not after the last
+        return _error(missing)
     from teaming.sim.quiet_import import import_pybullet_quietly
 
     import_pybullet_quietly()

@@ -4,9 +4,11 @@ the beyond-paper goals, and whether each outcome was reproduced there.
 Every effect is on the paper's measures (:data:`teaming.paper.MEASURE_SETS` ``"paper"``:
 the Kinect-like distances on the participants the tracker kept, ``contact`` for a
 collided trial), over the participants with a trial in each of the paper's three
-conditions (:func:`analysis.protocol.protocol_episodes`). The six directional effects
-are signed so that a positive value is the paper's direction; the two nulls (5, 6)
-are the largest absolute difference of condition means, 0 when the methods agree.
+conditions (:func:`analysis.protocol.protocol_episodes`), except the two ``_exact`` ones:
+outcomes 1 and 6 on the exact measures, every participant, which stay measurable where the
+tracker excludes everyone. The directional effects are signed so that a positive value is
+the paper's direction; the nulls (5, 6) are the largest absolute difference of condition
+means, 0 when the methods agree.
 The definitions are here and nowhere else; docs/sensitivity.md restates them.
 """
 
@@ -36,18 +38,18 @@ class Trials:
     fluent: pd.DataFrame
 
 
-def _column(outcome: int) -> str:
-    return paper.OUTCOMES[outcome - 1].column(MEASURES)
+def _column(outcome: int, measures: str = MEASURES) -> str:
+    return paper.OUTCOMES[outcome - 1].column(measures)
 
 
-def _frame(trials: Trials, outcome: int) -> pd.DataFrame:
+def _frame(trials: Trials, outcome: int, measures: str = MEASURES) -> pd.DataFrame:
     metric = paper.OUTCOMES[outcome - 1].metric
-    return trials.fluent if paper.MEASURE_SETS[MEASURES].excludes(metric) else trials.all
+    return trials.fluent if paper.MEASURE_SETS[measures].excludes(metric) else trials.all
 
 
-def _mean(trials: Trials, outcome: int, condition: str) -> float:
-    frame = _frame(trials, outcome)
-    values = frame.loc[frame["condition"] == condition, _column(outcome)].astype(float).dropna()
+def _mean(trials: Trials, outcome: int, condition: str, measures: str = MEASURES) -> float:
+    frame = _frame(trials, outcome, measures)
+    values = frame.loc[frame["condition"] == condition, _column(outcome, measures)].astype(float).dropna()
     return float(values.mean()) if len(values) else math.nan
 
 
@@ -58,9 +60,9 @@ def _share(trials: Trials, outcome: int, condition: str) -> float:
     return float(values.astype(bool).mean()) if len(values) else math.nan
 
 
-def _spread(trials: Trials, outcome: int) -> float:
+def _spread(trials: Trials, outcome: int, measures: str = MEASURES) -> float:
     """The largest |difference| of two of the three conditions' means."""
-    means = [_mean(trials, outcome, c) for c in PAPER_CONDITIONS]
+    means = [_mean(trials, outcome, c, measures) for c in PAPER_CONDITIONS]
     return max(abs(a - b) for a, b in itertools.combinations(means, 2))
 
 
@@ -96,6 +98,12 @@ EFFECTS: tuple[Effect, ...] = (
            lambda t: _spread(t, 6)),
     Effect("o7_total_duration_s", 7, "s", "plan - fixed mean total_duration_s",
            lambda t: _mean(t, 7, "plan") - _mean(t, 7, "fixed"), directional=True),
+    Effect("o1_collision_pct_exact", 1, "% of trial time",
+           "plan - policy mean collision_pct (exact measure, every participant)",
+           lambda t: _mean(t, 1, "plan", "exact") - _mean(t, 1, "policy", "exact"), directional=True),
+    Effect("o6_min_distance_m_exact", 6, "m",
+           "largest |difference| of the three methods' mean min_distance_m (exact measure, every participant)",
+           lambda t: _spread(t, 6, "exact")),
     Effect("policy_contact_share", None, "share of trials", "share of policy trials with contact (goal: 0)",
            lambda t: _share(t, 2, "policy")),
     Effect("policy_robot_time_ratio", None, "ratio",

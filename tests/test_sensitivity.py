@@ -172,7 +172,8 @@ def _episodes() -> pd.DataFrame:
                          "total_duration_s": robot + 10.0, "human_duration_s": 55.0 + (c == "plan"),
                          "idle_s": idle, "kinect_collision_pct": 1.0 if c == "plan" else 0.0,
                          "kinect_min_distance_m": 0.2 + 0.01 * (c == "fixed"), "contact": contact,
-                         "collision_pct": 0.0, "min_distance_m": 0.1, "collided": contact,
+                         "collision_pct": 2.0 if c == "plan" else float(p == 3 and c == "policy"),
+                         "min_distance_m": 0.1 if c == "fixed" else 0.13, "collided": contact,
                          "untracked_pct": 30.0 if (p == 3 and c == "policy") else 1.0,
                          "tracking_excluded": p == 3 and c == "policy"})
     return pd.DataFrame(rows)
@@ -188,6 +189,8 @@ def test_the_effects_are_the_documented_differences_on_the_papers_measures() -> 
     assert out["o5_human_duration_s"] == 1.0       # plan one second longer than the others
     assert out["o6_min_distance_m"] == pytest.approx(0.01)
     assert out["o7_total_duration_s"] == 10.0
+    assert out["o1_collision_pct_exact"] == pytest.approx(2.0 - 0.25)  # participant 3 kept: every participant
+    assert out["o6_min_distance_m_exact"] == pytest.approx(0.03)
     assert out["policy_contact_share"] == 0.0
     assert out["policy_robot_time_ratio"] == pytest.approx(51.5 / 47.5)
     assert all(out[f"reproduced_{i}"] in (0.0, 1.0) or math.isnan(out[f"reproduced_{i}"]) for i in range(1, 8))

@@ -42,8 +42,11 @@ def outcome_spread(values: pd.Series, signed: bool) -> str:
 
 
 def factor_rows(table: pd.DataFrame, outcome: str, rows: int = TOP_ROWS) -> pd.DataFrame:
-    """The ``rows`` factors with the largest mu* on ``outcome``, largest first (NaN last)."""
+    """The ``rows`` factors with the largest mu* on ``outcome``, largest first; where Morris has no
+    whole trajectory for it (every mu* NaN), the factors Sobol ran on, by ST (none if it did not)."""
     part = table[table["outcome"] == outcome]
+    if part["mu_star"].isna().all():
+        return part[part["ST"].notna()].sort_values("ST", ascending=False).head(rows)
     return part.sort_values("mu_star", ascending=False, na_position="last").head(rows)
 
 
@@ -65,13 +68,18 @@ def report(table: pd.DataFrame, morris_outcomes: pd.DataFrame, outcomes: Sequenc
     ``outcomes.csv``; ``describe`` gives an outcome's (unit, definition); ``signed`` names the
     outcomes whose positive values are the paper's direction."""
     lines = [f"# {heading}", "", design_line, "",
-             "mu* is the mean absolute elementary effect of moving a factor over its whole range, in the "
-             "outcome's unit (for a 0/1 verdict: how often the move flips it); mu is its signed mean; a "
+             "mu* is the mean absolute elementary effect of a factor, the outcome's change per whole range of "
+             "the factor, in the outcome's unit (a Morris step is 2/3 of the range, so for a 0/1 verdict mu* is "
+             "1.5 x the share of steps that flip it); mu is its signed mean; a "
              "sigma near or above mu* means the effect depends on the other factors. S1 and ST (first and "
              "total order Sobol indices) are shares of the outcome's variance, for the factors Sobol ran on.", ""]
     for name in outcomes:
         unit, definition = describe(name)
         values = morris_outcomes[name] if name in morris_outcomes else pd.Series(dtype=float)
-        lines += [f"## `{name}`", "", f"{definition} ({unit}). Morris: " + outcome_spread(values, name in signed),
-                  "", *_table(factor_rows(table, name)), "", f"![tornado](figures/tornado-{name}.png)", ""]
+        lines += [f"## `{name}`", "", f"{definition} ({unit}). Morris: " + outcome_spread(values, name in signed)]
+        blocks = table.loc[table["outcome"] == name, "blocks"]
+        if len(blocks) and not blocks.fillna(0).any():
+            lines[-1] += (" No Morris trajectory has the outcome at all its points, so Morris ranks no factor "
+                          "for it" + (" (the rows below are Sobol's)." if factor_rows(table, name).size else "."))
+        lines += ["", *_table(factor_rows(table, name)), "", f"![tornado](figures/tornado-{name}.png)", ""]
     return "\n".join(lines) + "\n"

@@ -186,16 +186,14 @@ def analyse(args: argparse.Namespace, config: Any, factors: tuple[Factor, ...],
     for name in screen.outcome_names:
         unit, definition = screen.describe(name)
         tornado(table, name, figures / f"tornado-{name}.png", unit, f"{name}: {definition}")
-    morris_points = len(samples) // (len(factors) + 1)
-    design_line = (f"{config.study.name}: Morris over {len(factors)} factors, {morris_points} trajectories "
+    design_line = (f"{config.study.name}: Morris over {len(factors)} factors, {args.trajectories} trajectories "
                    f"({len(samples)} studies of {config.study.participants} participants)"
                    + (f"; Sobol over {', '.join(f'`{n}`' for n in chosen)}, base {args.sobol_samples} "
                       f"({len(sobol_y)} studies)" if sobol is not None else "; no Sobol stage")
                    + f"; seed {seeds.seed}, common random numbers (study seed {seeds.study}).")
     (args.out / "sensitivity.md").write_text(
-        sensitivity_report.report(table, pd.read_csv(args.out / "morris" / "outcomes.csv"), screen.outcome_names,
-                                  screen.describe, screen.directional, f"Sensitivity: {config.study.name}",
-                                  design_line), encoding="utf-8")
+        sensitivity_report.report(table, outcomes, screen, f"Sensitivity: {config.study.name}", design_line),
+        encoding="utf-8")
     print(f"wrote sensitivity.csv, sensitivity.md and {len(screen.outcome_names)} tornado figures in {args.out} "
           f"({len(samples)} Morris points" + (f", {len(sobol_y)} Sobol points" if sobol is not None else "") + ")")
     if failed:

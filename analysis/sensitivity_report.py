@@ -9,31 +9,28 @@ signed mu, sigma, and S1 / ST where Sobol ran. The numbers are those of ``sensit
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Collection, Sequence
-
 import pandas as pd
+
+from analysis.sensitivity_screens import Screen
 
 TOP_ROWS = 6
 """How many factors the per-outcome table lists (the tornado figure has them all)."""
 
 
 def _number(value: float, digits: int = 3) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "-"
-    return f"{value:.{digits}g}"
+    return "-" if pd.isna(value) else f"{value:.{digits}g}"
 
 
-def outcome_spread(values: pd.Series, signed: bool) -> str:
+def outcome_spread(values: pd.Series, signed: bool, verdict: bool = False) -> str:
     """One line on an outcome over the design's points: its range and median, and where ``signed``
-    (a positive value is the paper's direction) the share of points above 0; for a 0/1 verdict the
-    share of points where it holds."""
+    (a positive value is the paper's direction) the share of points above 0; for a 0/1 ``verdict``
+    the share of points where it holds."""
     finite = values.astype(float).dropna()
     if finite.empty:
         return "not measured at any point (not testable there)."
     low, mid, high = finite.min(), finite.median(), finite.max()
     text = f"over {len(finite)} points: from {_number(low)} to {_number(high)}, median {_number(mid)}"
-    if set(finite.unique()) <= {0.0, 1.0}:
+    if verdict:
         return text + f"; holds at {int(finite.sum())} of {len(finite)} points."
     if signed:
         above = int((finite > 0).sum())
@@ -61,25 +58,25 @@ def _table(rows: pd.DataFrame) -> list[str]:
     return lines
 
 
-def report(table: pd.DataFrame, morris_outcomes: pd.DataFrame, outcomes: Sequence[str],
-           describe: Callable[[str], tuple[str, str]], signed: Collection[str], heading: str,
+def report(table: pd.DataFrame, morris_outcomes: pd.DataFrame, screen: Screen, heading: str,
            design_line: str) -> str:
-    """The Markdown text. ``table`` is ``sensitivity.csv``; ``morris_outcomes`` the Morris stage's
-    ``outcomes.csv``; ``describe`` gives an outcome's (unit, definition); ``signed`` names the
-    outcomes whose positive values are the paper's direction."""
+    """The Markdown text of ``screen``'s outcomes. ``table`` is ``sensitivity.csv``; ``morris_outcomes``
+    the Morris stage's outcomes, one column per outcome (a row per point)."""
     lines = [f"# {heading}", "", design_line, "",
              "mu* is the mean absolute elementary effect of a factor, the outcome's change per whole range of "
              "the factor, in the outcome's unit (a Morris step is 2/3 of the range, so for a 0/1 verdict mu* is "
              "1.5 x the share of steps that flip it); mu is its signed mean; a "
              "sigma near or above mu* means the effect depends on the other factors. S1 and ST (first and "
              "total order Sobol indices) are shares of the outcome's variance, for the factors Sobol ran on.", ""]
-    for name in outcomes:
-        unit, definition = describe(name)
+    for name in screen.outcome_names:
+        unit, definition = screen.describe(name)
         values = morris_outcomes[name] if name in morris_outcomes else pd.Series(dtype=float)
-        lines += [f"## `{name}`", "", f"{definition} ({unit}). Morris: " + outcome_spread(values, name in signed)]
+        spread = outcome_spread(values, name in screen.directional, verdict=name not in screen.effects)
+        rows = factor_rows(table, name)
         blocks = table.loc[table["outcome"] == name, "blocks"]
         if len(blocks) and not blocks.fillna(0).any():
-            lines[-1] += (" No Morris trajectory has the outcome at all its points, so Morris ranks no factor "
-                          "for it" + (" (the rows below are Sobol's)." if factor_rows(table, name).size else "."))
-        lines += ["", *_table(factor_rows(table, name)), "", f"![tornado](figures/tornado-{name}.png)", ""]
+            spread += (" No Morris trajectory has the outcome at all its points, so Morris ranks no factor for it"
+                       + (" (the rows below are Sobol's)." if len(rows) else "."))
+        lines += [f"## `{name}`", "", f"{definition} ({unit}). Morris: {spread}", "", *_table(rows), "",
+                  f"![tornado](figures/tornado-{name}.png)", ""]
     return "\n".join(lines) + "\n"

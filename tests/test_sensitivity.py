@@ -223,6 +223,7 @@ def test_docs_list_every_default_factor_and_every_effect() -> None:
 
 def test_the_report_says_when_morris_ranks_nothing_and_shows_sobols_rows() -> None:
     from analysis.sensitivity_report import factor_rows, report
+    from analysis.sensitivity_screens import Screen
 
     nan = math.nan
     table = pd.DataFrame({"factor": ["a", "b", "c"], "outcome": ["y"] * 3, "mu_star": [nan] * 3,
@@ -230,7 +231,8 @@ def test_the_report_says_when_morris_ranks_nothing_and_shows_sobols_rows() -> No
                           "S1_conf": [0.1, nan, 0.1], "ST": [0.2, nan, 0.7], "ST_conf": [0.1, nan, 0.1],
                           "blocks": [0, 0, 0]})
     assert list(factor_rows(table, "y")["factor"]) == ["c", "a"]  # Sobol's factors by ST; b has neither
-    text = report(table, pd.DataFrame({"y": [nan, 1.0, 2.0]}), ["y"], lambda n: ("s", "a difference"), {"y"},
-                  "h", "d")
+    screen = Screen("test", (), (), {"y": ("s", "a difference")}, ("y",), lambda folder: {}, "outcome",
+                    frozenset({"y"}))
+    text = report(table, pd.DataFrame({"y": [nan, 1.0, 2.0]}), screen, "h", "d")
     assert "over 2 points" in text and "No Morris trajectory has the outcome at all its points" in text
     assert "in the paper's direction (> 0) at 2 of 2 points" in text

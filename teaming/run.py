@@ -102,7 +102,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--replicates", type=_replicate_count, metavar="K",
                         help="run K independent studies of the design, each with its own seed derived "
                              "from --seed, into <out>/replicate-NNN-seed-S/ (default out: "
-                             "results/<study name>-<seed>-x<K>); resumable as a whole")
+                             "results/<study name>-<seed>-x<K>); resumable as a whole, and --resume "
+                             "with a larger K adds studies")
     parser.add_argument("--resume", action="store_true",
                         help="finish the study in an existing results folder: run only the "
                              "missing trials (the folder's config must match)")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -117,3 +118,33 @@ def test_replicates_kept_as_summaries_resume_elsewhere_with_the_same_numbers(who
     assert sorted(got) == sorted(want)
     for folder in want:
         pd.testing.assert_frame_equal(got[folder], want[folder])
+
+
+def _with_k(count: int) -> list[str]:
+    args = list(ARGS)
+    args[args.index("--replicates") + 1] = str(count)
+    return args
+
+
+@pytest.mark.slow
+def test_a_larger_k_on_resume_adds_studies_and_a_smaller_one_is_refused(whole: Path, tmp_path: Path) -> None:
+    parent = tmp_path / "reps"
+    shutil.copytree(whole, parent)
+    old_trials = {p: p.stat().st_mtime_ns for p in parent.glob("replicate-*/trials/*.json")}
+    grown = _cli(*_with_k(4), "--jobs", "2", "--out", parent, "--resume")
+    _, stderr = grown.communicate(timeout=900)
+    assert grown.returncode == 0, stderr
+    index = json.loads((parent / "replicates.json").read_text())
+    assert index["replicates"] == 4 and [s["seed"] for s in index["studies"]] == replicate_seeds(11, 4)
+    assert {p: p.stat().st_mtime_ns for p in old_trials} == old_trials  # the three studies did not run again
+    new = replicate_folder(parent, 3, replicate_seeds(11, 4)[3])
+    assert sorted(p.parent.parent for p in parent.glob("replicate-*/trials/*.json") if p not in old_trials) == [new] * 2
+    got, want = _tables(parent), _tables(whole)
+    for folder in want:
+        pd.testing.assert_frame_equal(got[folder], want[folder])
+    shrunk = _cli(*_with_k(2), "--out", parent, "--resume")
+    _, stderr = shrunk.communicate(timeout=120)
+    assert shrunk.returncode == 2
+    assert stderr.strip().splitlines() == [
+        f"python -m teaming.run: error: {parent}: cannot --resume, replicates.json has replicates = 4, now 2; a "
+        "replicates folder grows but does not shrink: pass --replicates 4 or more, or --out for a new folder"]

@@ -253,7 +253,15 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     seeds = {arm: [s["seed"] for s in json.loads((out / "default" / arm / "replicates.json").read_text())["studies"]]
              for arm in ("off", "ssm", "safe")}
     assert seeds["off"] == seeds["ssm"] == seeds["safe"][:1]  # the first replicates pair across arms
-    more = [*args, "--replicates-varied", "3"]  # the last of a repeated option counts
-    assert tool.main(more, trial_fn=stand_in_trial) == 2
+    fewer = [*args, "--replicates-default", "1"]  # the last of a repeated option counts
+    assert tool.main(fewer, trial_fn=stand_in_trial) == 2
     error = capsys.readouterr().err
-    assert "row_far/safe/replicates.json has replicates = 1, this call 3" in error
+    assert "default/safe/replicates.json has replicates = 2, this call 1" in error
+    row_far = out / "row_far" / "safe" / "replicates.json"
+    before = json.loads(row_far.read_text())["studies"]
+    grown = [*args, "--replicates-varied", "2"]  # a larger K adds a study after the one there
+    assert tool.main(grown, trial_fn=stand_in_trial) == 0
+    after = json.loads(row_far.read_text())["studies"]
+    assert len(before) == 1 and after[:1] == before and len(after) == 2
+    table = pd.read_csv(out / "safety_table.csv").set_index(["scene", "scheduler"])["trials"]
+    assert table[("row_far", "policy_fast+ssm")] == 4 and table[("default", "policy_fast+ssm")] == 4

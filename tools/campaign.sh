@@ -27,11 +27,13 @@ declare -A COMMAND=(
   [sensitivity-gift]="-m analysis.sensitivity --participants 12 --trajectories 4 --top 4 --sobol-samples 8 --out"
   [teleop-grasping-x50]="-m teaming.run teleop_grasping --replicates 50 --resume --out"
   [teleop-feeding-x50]="-m teaming.run teleop_feeding --replicates 50 --resume --out"
-  [operator-screen-grasping]="-m analysis.sensitivity teleop_grasping --participants 10 --trajectories 4 --no-sobol --out"
+  [operator-screen-grasping]="-m analysis.sensitivity teleop_grasping --participants 6 --trajectories 4 --no-sobol --out"
+  [operator-screen-feeding]="-m analysis.sensitivity teleop_feeding --participants 4 --trajectories 4 --no-sobol --out"
   [safety]="tools/safety_study.py --out"
 )
 ORDER=(paper-x100 calibration-history four-x20 pop-careful-x10 pop-uninstructed-x10 pop-distracted-x10 pop-practised-x10
-       sensitivity-gift teleop-grasping-x50 teleop-feeding-x50 operator-screen-grasping safety)
+       sensitivity-gift teleop-grasping-x50 teleop-feeding-x50 operator-screen-grasping operator-screen-feeding
+       safety)
 
 if [ "${1:-}" = "--list" ]; then
   for step in "${ORDER[@]}"; do echo "$step: python ${COMMAND[$step]} RESULTS/$step"; done

@@ -12,8 +12,8 @@ the comparisons ``off`` and ``ssm`` get ``--comparison-default`` / ``--compariso
 (10 and 3). Every arm of a replicate has the same seed, so the same participants, and
 replicate seeds do not depend on K, so the first comparison replicates pair with the first
 goal ones. Studies go to ``DIR/<scene>/<arm>/replicate-NNN-seed-S/``; a second call with the
-same options finishes what is missing. Then ``python -m analysis.safety_table DIR`` writes
-the table.
+same options finishes what is missing, and one with more replicates adds studies (fewer is
+refused). Then ``python -m analysis.safety_table DIR`` writes the table.
 
 Usage: python tools/safety_study.py --out DIR [--replicates-default K] [--replicates-varied K]
        [--comparison-default K] [--comparison-varied K] [--participants N] [--scenes a,b] [--jobs J] [--seed S]
@@ -101,8 +101,9 @@ def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
 
 
 def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record: dict[str, Any]) -> None:
-    """ValueError (one line) if ``out`` holds files that this call would clash with rather than finish:
-    an evaluation of other participants or seed, a scene's arm with other replicates, or anything else."""
+    """ValueError (one line) if ``out`` holds files that this call would clash with rather than finish or
+    grow: an evaluation of other participants or seed, a scene's arm with fewer replicates than it has,
+    or anything else."""
     from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
 
     if not (out / INDEX_FILE).exists() and out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
@@ -118,7 +119,8 @@ def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record
         except (OSError, ValueError):
             raise ValueError(f"--out {out}: {path} is unreadable; use a new --out") from None
         for key, value in keys.items():
-            if old.get(key) != value:
+            grows = key == "replicates" and isinstance(old.get(key), int) and old[key] < value  # adds studies
+            if old.get(key) != value and not grows:
                 raise ValueError(f"--out {out}: {path.relative_to(out)} has {key} = {old.get(key)!r}, this call "
                                  f"{value!r}; pass the same options or use a new --out")
 

@@ -4,8 +4,9 @@ results folder, under one parent folder that ``--resume`` finishes as a whole.
 Replicate ``r`` of a study with seed ``s`` has the seed ``replicate_seeds(s, K)[r]``,
 drawn from ``SeedSequence([s, REPLICATE_KEY])``, so the K studies are independent
 of each other and of the original study's seed ``s`` itself, and the first K of a
-larger K' are the same studies. The parent's ``replicates.json`` records the
-design, K and every replicate's seed and folder.
+larger K' are the same studies: ``--resume`` with a larger K grows a finished parent
+folder (it runs only the new studies); a smaller K is refused. The parent's
+``replicates.json`` records the design, K and every replicate's seed and folder.
 """
 
 from __future__ import annotations
@@ -51,14 +52,18 @@ def replicate_folder(parent: Path, index: int, seed: int) -> Path:
     return parent / f"replicate-{index:03d}-seed-{seed}"
 
 
-def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> None:
+def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> dict[str, Any] | None:
+    """The parent's index as it is, None if it has none; ResultsFolderError if ``index`` cannot use the folder.
+
+    On ``--resume`` the folder may grow (a larger K adds studies after the ones it has, whose seeds
+    do not depend on K) but not shrink, and its base seed must be the same."""
     path = parent / INDEX_FILE
     if not path.exists():
         occupied = parent.is_dir() and any(p.name[:1] != "." for p in parent.iterdir())
         if occupied:
             raise ResultsFolderError(f"{parent}: the folder is not empty and holds no {INDEX_FILE}; "
                                      "use --out for a new parent folder")
-        return
+        return None
     if not resume:
         raise ResultsFolderError(f"{parent}: the replicates folder is not empty; pass --resume to finish "
                                  "its studies or --out to write somewhere else")
@@ -66,10 +71,18 @@ def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> None:
         old = json.loads(path.read_text())
     except (OSError, ValueError):
         raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} is unreadable") from None
-    for key in ("base_seed", "replicates"):
-        if old.get(key) != index[key]:
-            raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has {key} = "
-                                     f"{old.get(key)!r}, now {index[key]!r}; use --out for a new folder")
+    if old.get("base_seed") != index["base_seed"]:
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has base_seed = "
+                                 f"{old.get('base_seed')!r}, now {index['base_seed']!r}; use --out for a new folder")
+    if not isinstance(old.get("replicates"), int) or old["replicates"] > index["replicates"]:
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has replicates = "
+                                 f"{old.get('replicates')!r}, now {index['replicates']!r}; a replicates folder "
+                                 f"grows but does not shrink: pass --replicates {old.get('replicates')!r} or more, "
+                                 "or --out for a new folder")
+    if old.get("studies") != index["studies"][:old["replicates"]]:
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} lists other studies than its "
+                                 f"base seed gives; use --out for a new folder")
+    return old
 
 
 def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn | None = None, jobs: int = 1,
@@ -87,12 +100,15 @@ def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn |
              "base_seed": config.study.seed, "replicates": count,
              "studies": [{"replicate": r, "seed": s, "folder": replicate_folder(parent, r, s).name}
                          for r, s in enumerate(seeds)]}
-    _check_index(parent, index, resume)
+    old = _check_index(parent, index, resume)
     studies: Sequence[tuple[Any, Path]] = [
         (dataclasses.replace(config, study=dataclasses.replace(config.study, seed=s)), replicate_folder(parent, r, s))
         for r, s in enumerate(seeds)]
-    if not (parent / INDEX_FILE).exists():
+    if old is None:
         write_json(parent / INDEX_FILE, index)
+    elif old["replicates"] < count:  # grown: the same studies first, then the new ones
+        write_json(parent / INDEX_FILE, {**index, "created_at": old.get("created_at", index["created_at"]),
+                                         "grown_at": index["created_at"]})
     extra = {"warn": warn} if warn is not None else {}
     # Each replicate folder resumes on its own; a new parent makes new folders.
     return run_studies(studies, trial_fn, jobs=jobs, executor=executor, resume=True, progress=progress,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis import cli, populations, replicate, safety_table, sensitivity, stats
+from analysis import cli, populations, replicate, safety_table, sensitivity, stats, teleop_kinds
 
 REAL_FIND_SPEC = importlib.util.find_spec
 
@@ -34,6 +34,7 @@ def test_with_the_extra_installed_there_is_no_complaint() -> None:
     (replicate.main, ["{folder}"]),
     (populations.main, ["{folder}", "--out", "{folder}/out"]),
     (safety_table.main, ["{folder}"]),
+    (teleop_kinds.main, ["{folder}"]),
 ])
 def test_an_analysis_cli_stops_in_one_line_before_reading(without_pingouin: None, tmp_path: Path, main, argv,
                                                           capsys: pytest.CaptureFixture) -> None:

@@ -27,7 +27,7 @@ declare -A COMMAND=(
   [sensitivity-gift]="-m analysis.sensitivity --participants 12 --trajectories 4 --top 4 --sobol-samples 8 --out"
   [teleop-grasping-x50]="-m teaming.run teleop_grasping --replicates 50 --resume --out"
   [teleop-feeding-x50]="-m teaming.run teleop_feeding --replicates 50 --resume --out"
-  [operator-screen-grasping]="-m analysis.sensitivity teleop_grasping --participants 6 --trajectories 4 --no-sobol --out"
+  [operator-screen-grasping]="-m analysis.sensitivity teleop_grasping --participants 4 --trajectories 4 --no-sobol --out"
   [operator-screen-feeding]="-m analysis.sensitivity teleop_feeding --participants 4 --trajectories 4 --no-sobol --out"
   [safety]="tools/safety_study.py --out"
 )

@@ -15,14 +15,15 @@ Reads ``episodes.csv`` and manifests only.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import pandas as pd
 
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, read_manifest
+from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest, scenario_of
 from analysis.replicates_folder import folder_status, study_folders
 from teaming.arguments import OneLineParser
 
@@ -42,13 +43,17 @@ def participant_kinds(manifest: dict[str, Any]) -> dict[int, str]:
     from teaming.config import ConfigError, experiment_from_dict
     from teaming.teleop.operator_population import draw_kind
 
+    scenario = scenario_of(manifest)
+    if not scenario.startswith("teleop"):
+        raise ResultsError(f"the study is a {scenario} study; expected a teleop one (teleop_grasping or "
+                           "teleop_feeding)")
+    if "population" not in dict(manifest.get("config", {}).get("operator") or {}):
+        raise ResultsError("its config has no [operator] population: the study was written before operator kinds "
+                           "(one kind of operator), so there are no kinds to split by")
     try:
         config = experiment_from_dict(manifest["config"], source="manifest.json")
     except (ConfigError, KeyError, TypeError) as exc:
         raise ResultsError(f"a manifest's config cannot be read back ({' '.join(str(exc).split())})") from None
-    if not str(config.study.scenario).startswith("teleop"):
-        raise ResultsError(f"study {config.study.name!r} is a {config.study.scenario} study; expected a teleop one "
-                           "(teleop_grasping or teleop_feeding)")
     return {p: draw_kind(config.operator, config.study.seed, p).name for p in range(config.study.participants)}
 
 
@@ -63,7 +68,7 @@ def episodes_with_kinds(parent: Path) -> tuple[pd.DataFrame, int]:
             kinds = participant_kinds(read_manifest(folder))
         except ResultsError as error:
             raise ResultsError(f"{folder}: {error}") from None
-        episodes = pd.read_csv(folder / "episodes.csv")
+        episodes = load_results(folder, min_conditions=1).episodes
         frames.append(episodes.assign(study=number, kind=episodes["participant"].map(kinds)))
     if not frames:
         raise ResultsError(f"{parent}: no complete study to read ({left_out} not complete)")

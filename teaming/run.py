@@ -103,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="run K independent studies of the design, each with its own seed derived "
                              "from --seed, into <out>/replicate-NNN-seed-S/ (default out: "
                              "results/<study name>-<seed>-x<K>); resumable as a whole, and --resume "
-                             "with a larger K adds studies")
+                             "--out PARENT with a larger K adds studies to PARENT")
     parser.add_argument("--resume", action="store_true",
                         help="finish the study in an existing results folder: run only the "
                              "missing trials (the folder's config must match)")

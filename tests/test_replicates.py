@@ -131,11 +131,18 @@ def test_a_larger_k_on_resume_adds_studies_and_a_smaller_one_is_refused(whole: P
     parent = tmp_path / "reps"
     shutil.copytree(whole, parent)
     old_trials = {p: p.stat().st_mtime_ns for p in parent.glob("replicate-*/trials/*.json")}
+    first_index = (parent / "replicates.json").read_text()
+    other = _cli(*_with_k(4), "--participants", "2", "--out", parent, "--resume")  # the old studies refuse it
+    _, stderr = other.communicate(timeout=120)
+    assert other.returncode == 2 and "disagrees" in stderr, stderr
+    assert (parent / "replicates.json").read_text() == first_index and not replicate_folder(
+        parent, 3, replicate_seeds(11, 4)[3]).joinpath("trials").exists()
     grown = _cli(*_with_k(4), "--jobs", "2", "--out", parent, "--resume")
     _, stderr = grown.communicate(timeout=900)
     assert grown.returncode == 0, stderr
     index = json.loads((parent / "replicates.json").read_text())
     assert index["replicates"] == 4 and [s["seed"] for s in index["studies"]] == replicate_seeds(11, 4)
+    assert index["created_at"] == json.loads(first_index)["created_at"] and "grown_at" in index
     assert {p: p.stat().st_mtime_ns for p in old_trials} == old_trials  # the three studies did not run again
     new = replicate_folder(parent, 3, replicate_seeds(11, 4)[3])
     assert sorted(p.parent.parent for p in parent.glob("replicate-*/trials/*.json") if p not in old_trials) == [new] * 2
@@ -148,3 +155,21 @@ def test_a_larger_k_on_resume_adds_studies_and_a_smaller_one_is_refused(whole: P
     assert stderr.strip().splitlines() == [
         f"python -m teaming.run: error: {parent}: cannot --resume, replicates.json has replicates = 4, now 2; a "
         "replicates folder grows but does not shrink: pass --replicates 4 or more, or --out for a new folder"]
+
+
+def test_an_index_whose_studies_its_seed_would_not_give_is_refused(whole: Path, tmp_path: Path) -> None:
+    from teaming.study.replicates import INDEX_FILE, _check_index
+    from teaming.study.results import ResultsFolderError
+
+    index = json.loads((whole / INDEX_FILE).read_text())
+    tampered = tmp_path / "reps"
+    tampered.mkdir()
+    wrong = {**index, "studies": [{**index["studies"][0], "seed": index["studies"][0]["seed"] + 1},
+                                  *index["studies"][1:]]}
+    (tampered / INDEX_FILE).write_text(json.dumps(wrong))
+    with pytest.raises(ResultsFolderError, match="lists other studies than its base seed gives"):
+        _check_index(tampered, {**index, "replicates": 4}, resume=True)
+    (tampered / INDEX_FILE).write_text(json.dumps({**index, "name": "another"}))
+    with pytest.raises(ResultsFolderError, match="holds study 'another'"):
+        _check_index(tampered, {**index, "replicates": 4}, resume=True)
+    assert _check_index(whole, index, resume=True) == index

@@ -265,3 +265,8 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     assert len(before) == 1 and after[:1] == before and len(after) == 2
     table = pd.read_csv(out / "safety_table.csv").set_index(["scene", "scheduler"])["trials"]
     assert table[("row_far", "policy_fast+ssm")] == 4 and table[("default", "policy_fast+ssm")] == 4
+    tampered = json.loads(row_far.read_text())
+    tampered["studies"][0]["seed"] += 1
+    row_far.write_text(json.dumps(tampered))
+    assert tool.main(grown, trial_fn=stand_in_trial) == 2  # refused before the default scene's studies
+    assert "row_far/safe/replicates.json lists other studies than its base seed gives" in capsys.readouterr().err

@@ -21,8 +21,10 @@ SEED = 3773424721  # participants 0-2 are three different kinds under the defaul
 
 
 def _manifest(participants: int, seed: int = SEED) -> dict:
+    # One short episode per trial: the kind is drawn from the participant's stream, not from [teleop].
     config = load_experiment(bundled_experiments()["teleop_grasping"],
-                             {"study": {"participants": participants, "seed": seed}})
+                             {"study": {"participants": participants, "seed": seed},
+                              "teleop": {"repetitions_grasping": 1, "time_limit_s": 2.0}})
     return {"config": experiment_to_dict(config)}
 
 
@@ -44,6 +46,13 @@ def test_a_single_kind_population_gives_that_kind_to_everyone() -> None:
     assert set(participant_kinds(manifest).values()) == {"laggy"}
 
 
+def test_a_manifest_from_before_the_operator_kinds_is_refused() -> None:
+    manifest = _manifest(3)
+    del manifest["config"]["operator"]["population"]
+    with pytest.raises(ResultsError, match="written before operator kinds"):
+        participant_kinds(manifest)
+
+
 def test_a_gift_wrap_manifest_is_refused() -> None:
     with pytest.raises(ResultsError, match="expected a teleop one"):
         participant_kinds({"config": experiment_to_dict(load_experiment(None))})
@@ -55,6 +64,7 @@ def test_the_kind_table_against_a_hand_count() -> None:
             (1, 0, "a", "blend", 7.0), (0, 1, "b", "policy", 5.0), (0, 1, "b", "blend", 8.0)]
     episodes = pd.DataFrame(rows, columns=["study", "participant", "kind", "condition", "total_time_s"])
     episodes["success_rate"] = 1.0
+    episodes["mode_switches"] = 0.0  # zero in every trial: left out
     table = kind_table(episodes).set_index(["kind", "measure", "method"])
     assert "mode_switches" not in set(table.index.get_level_values("measure"))
     a_blend = table.loc[("a", "total_time_s", "blend")]

@@ -19,7 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from teaming.study.executors import TrialFn
+from teaming.study.executors import ExecutorUnavailable, TrialFn
 from teaming.study.results import ResultsFolderError, check_writable, now_utc, write_json
 from teaming.study.runner import StudyOutcome, run_studies
 
@@ -74,10 +74,16 @@ def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> dict[str,
     if old.get("base_seed") != index["base_seed"]:
         raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has base_seed = "
                                  f"{old.get('base_seed')!r}, now {index['base_seed']!r}; use --out for a new folder")
-    if not isinstance(old.get("replicates"), int) or old["replicates"] > index["replicates"]:
+    if old.get("name") != index["name"]:
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} holds study {old.get('name')!r}, now "
+                                 f"{index['name']!r}; use --out for a new folder")
+    if not isinstance(old.get("replicates"), int) or isinstance(old["replicates"], bool):
+        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has no whole number of replicates "
+                                 f"({old.get('replicates')!r}); use --out for a new folder")
+    if old["replicates"] > index["replicates"]:
         raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has replicates = "
-                                 f"{old.get('replicates')!r}, now {index['replicates']!r}; a replicates folder "
-                                 f"grows but does not shrink: pass --replicates {old.get('replicates')!r} or more, "
+                                 f"{old['replicates']}, now {index['replicates']}; a replicates folder "
+                                 f"grows but does not shrink: pass --replicates {old['replicates']} or more, "
                                  "or --out for a new folder")
     if old.get("studies") != index["studies"][:old["replicates"]]:
         raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} lists other studies than its "
@@ -104,12 +110,18 @@ def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn |
     studies: Sequence[tuple[Any, Path]] = [
         (dataclasses.replace(config, study=dataclasses.replace(config.study, seed=s)), replicate_folder(parent, r, s))
         for r, s in enumerate(seeds)]
+    grown = old is not None and old["replicates"] < count
     if old is None:
         write_json(parent / INDEX_FILE, index)
-    elif old["replicates"] < count:  # grown: the same studies first, then the new ones
+    elif grown:  # the same studies first, then the new ones
         write_json(parent / INDEX_FILE, {**index, "created_at": old.get("created_at", index["created_at"]),
                                          "grown_at": index["created_at"]})
     extra = {"warn": warn} if warn is not None else {}
     # Each replicate folder resumes on its own; a new parent makes new folders.
-    return run_studies(studies, trial_fn, jobs=jobs, executor=executor, resume=True, progress=progress,
-                       desc=f"{config.study.name} x{count}", **extra)
+    try:
+        return run_studies(studies, trial_fn, jobs=jobs, executor=executor, resume=True, progress=progress,
+                           desc=f"{config.study.name} x{count}", **extra)
+    except (ResultsFolderError, ExecutorUnavailable):  # refused before any trial: the folder stays as it was
+        if grown:
+            write_json(parent / INDEX_FILE, old)
+        raise

@@ -147,6 +147,27 @@ def _judge_lower(finding: TeleopFinding, means: dict[str, float], main_p: float,
     return "agrees", f"{shown}; main effect {_p(main_p)}" + (f", pair {_p(pair_p)}" if pair_p is not None else "")
 
 
+def _holm_pair_p(frame: pd.DataFrame, table: pd.DataFrame, finding: TeleopFinding, alpha: float,
+                 conditions: Sequence[str]) -> float:
+    """The Holm-corrected p of ``finding``'s pair among the post-hoc pairs (1.0 if it is not among them)."""
+    pairs = posthoc_table(frame, table, alpha, conditions)
+    return next((float(r.p_corr) for r in pairs.itertuples() if {r.A, r.B} == {finding.a, finding.b}), 1.0)
+
+
+def _judge_null(finding: TeleopFinding, frame: pd.DataFrame, means: dict[str, float], pair_p: float | None,
+                alpha: float, conditions: Sequence[str]) -> tuple[str, str]:
+    """A null: "agrees" when paired TOST shows the two equivalent within the margin, "disagrees" when
+    they differ (the main effect and the Holm pair significant), else "not significant" (neither shown)."""
+    wide = metric_data(frame, finding.column, conditions).wide[[finding.a, finding.b]].dropna()
+    tost = tost_pairs(wide, finding.margin).get((finding.a, finding.b), math.nan)
+    if tost < alpha:
+        return "agrees", f"equivalent at +/-{finding.margin:g} (TOST {_p(tost)})"
+    shown = f"{finding.a} {means.get(finding.a, math.nan):.3g} vs {finding.b} {means.get(finding.b, math.nan):.3g}"
+    if pair_p is not None and pair_p < alpha:
+        return "disagrees", f"the two differ ({shown}, pair {_p(pair_p)}); not equivalent (TOST {_p(tost)})"
+    return "not significant", f"neither different nor shown equivalent ({shown}, TOST {_p(tost)})"
+
+
 def judge_study(episodes: pd.DataFrame, study: str, alpha: float = ALPHA) -> list[dict[str, object]]:
     """Every finding of ``study`` ("grasping" or "feeding") on one study's ``episodes``: one dict per
     finding with id, verdict, reason, the means of its two conditions, F and p."""
@@ -172,18 +193,11 @@ def judge_study(episodes: pd.DataFrame, study: str, alpha: float = ALPHA) -> lis
             table = anova_table(frame, [finding.column], alpha, conditions)
             status, main_p = table["status"].iloc[0], float(table["p"].iloc[0])
             row.update(F=float(table["F"].iloc[0]), p=main_p)
+            main_p = main_p if status in TESTED else math.nan
+            pair_p = _holm_pair_p(frame, table, finding, alpha, conditions) if main_p < alpha else None
             if finding.kind == "null":
-                wide = metric_data(frame, finding.column, conditions).wide[[finding.a, finding.b]].dropna()
-                tost = tost_pairs(wide, finding.margin).get((finding.a, finding.b), math.nan)
-                verdict, reason = ("agrees", f"equivalent at +/-{finding.margin:g} (TOST {_p(tost)})") \
-                    if tost < alpha else ("not significant", f"not shown equivalent (TOST {_p(tost)})")
+                verdict, reason = _judge_null(finding, frame, means, pair_p, alpha, conditions)
             else:
-                main_p = main_p if status in TESTED else math.nan
-                pair_p = None
-                if main_p < alpha:
-                    pairs = posthoc_table(frame, table, alpha, conditions)
-                    pair_p = next((float(r.p_corr) for r in pairs.itertuples() if {r.A, r.B} == {finding.a, finding.b}),
-                                  1.0)
                 verdict, reason = _judge_lower(finding, means, main_p, pair_p, alpha)
         row.update(verdict=verdict, reason=reason)
         out.append(row)

@@ -66,6 +66,16 @@ def test_a_null_is_reproduced_only_when_shown_equivalent() -> None:
     assert few[finding.id] in ("agrees", "not significant")
 
 
+def test_a_null_between_methods_that_clearly_differ_disagrees() -> None:
+    finding = next(f for f in FINDINGS if f.kind == "null" and (f.a, f.b) == ("policy", "autonomy"))
+    data = _feeding(3)
+    data.loc[data["condition"] == "autonomy", "mode_switches"] = 0.0   # policy about 3 switches, autonomy none
+    verdict = next(r for r in judge_study(data, "feeding") if r["finding"] == finding.id)
+    assert verdict["verdict"] == "disagrees" and "the two differ" in verdict["reason"]
+    same = _feeding(3)   # both at 3 switches, SD 0.2: equivalent within the margin
+    assert next(r for r in judge_study(same, "feeding") if r["finding"] == finding.id)["verdict"] == "agrees"
+
+
 def test_first_assistance_later_than_policy_trial_agrees_when_it_is() -> None:
     finding = next(f for f in FINDINGS if f.kind == "exceeds")
     verdicts = {r["finding"]: r["verdict"] for r in judge_study(_feeding(2), "feeding")}

@@ -111,3 +111,8 @@ def test_the_cli_refuses_a_folder_it_cannot_read(tmp_path: Path) -> None:
     assert_one_line_error(run("analysis.teleop_kinds", str(tmp_path / "nowhere")), "no such folder")
     gift = write_replicates(tmp_path / "gift", [episodes_frame(np.random.default_rng(1), 3)])
     assert_one_line_error(run("analysis.teleop_kinds", str(gift)), "replicate-000", "expected a teleop one")
+
+
+def test_the_cli_has_help() -> None:
+    done = run("analysis.teleop_kinds", "--help")
+    assert done.returncode == 0 and "PARENT" in done.stdout and "--out" in done.stdout

@@ -47,16 +47,26 @@ def folder_status(folder: Path) -> str:
         return "unreadable"
 
 
+def complete_studies(parent: Path) -> tuple[list[tuple[int, Path]], dict[str, int]]:
+    """(replicate number, folder) of each complete study ``parent`` lists, in replicate order, and
+    {status: count} of the studies left out (not complete, missing, unreadable)."""
+    complete: list[tuple[int, Path]] = []
+    left_out: dict[str, int] = {}
+    for replicate, folder in enumerate(study_folders(parent)):
+        status = folder_status(folder)
+        if status == FINISHED_STATUS:
+            complete.append((replicate, folder))
+        else:
+            left_out[status] = left_out.get(status, 0) + 1
+    return complete, left_out
+
+
 def read_records(parent: Path, alpha: float, progress: bool = True) -> tuple[list[StudyRecord], dict[str, int]]:
     """The records of the complete studies under ``parent`` and {status: count} of the studies left out."""
     from tqdm import tqdm
 
-    statuses = [(folder, folder_status(folder)) for folder in study_folders(parent)]
-    left_out: dict[str, int] = {}
-    for _, status in statuses:
-        if status != FINISHED_STATUS:
-            left_out[status] = left_out.get(status, 0) + 1
-    complete = [folder for folder, status in statuses if status == FINISHED_STATUS]
+    listed, left_out = complete_studies(parent)
+    complete = [folder for _, folder in listed]
     if not complete:
         shown = ", ".join(f"{n} {s}" for s, n in left_out.items()) or "none listed"
         raise ResultsError(f"{parent}: no complete study ({shown}); expected at least one whose manifest "

@@ -23,8 +23,8 @@ import pandas as pd
 
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, flags, load_results
-from analysis.replicates_folder import folder_status, study_folders
+from analysis.load import ResultsError, flags, load_results
+from analysis.replicates_folder import complete_studies
 from teaming import paper
 from teaming.arguments import OneLineParser
 from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE
@@ -62,10 +62,9 @@ def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
             parent = root / scene / arm.name
             if not parent.is_dir():
                 continue
-            for replicate, folder in enumerate(study_folders(parent)):
-                if folder_status(folder) != FINISHED_STATUS:
-                    left_out += 1
-                    continue
+            complete, not_complete = complete_studies(parent)
+            left_out += sum(not_complete.values())
+            for replicate, folder in complete:
                 episodes = load_results(folder, min_conditions=1).episodes  # an arm may run one scheduler
                 frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
                 frames.append(frame.assign(scene=scene, replicate=replicate, arm=arm.name,

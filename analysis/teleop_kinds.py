@@ -23,8 +23,8 @@ import pandas as pd
 
 from analysis import cli, text
 from analysis.document import Block, BulletList, Heading, Table, to_markdown
-from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest, scenario_of
-from analysis.replicates_folder import folder_status, study_folders
+from analysis.load import ResultsError, load_results, read_manifest, scenario_of
+from analysis.replicates_folder import complete_studies
 from teaming.arguments import OneLineParser
 
 MEASURES: tuple[str, ...] = ("success_rate", "total_time_s", "total_input", "mode_switches", "assisted_pct")
@@ -59,11 +59,10 @@ def participant_kinds(manifest: dict[str, Any]) -> dict[int, str]:
 
 def episodes_with_kinds(parent: Path) -> tuple[pd.DataFrame, int]:
     """Every complete study's episodes with ``study`` and ``kind`` columns, and how many studies were left out."""
-    frames, left_out = [], 0
-    for number, folder in enumerate(study_folders(parent)):
-        if folder_status(folder) != FINISHED_STATUS:
-            left_out += 1
-            continue
+    frames = []
+    complete, not_complete = complete_studies(parent)
+    left_out = sum(not_complete.values())
+    for number, folder in complete:
         try:
             kinds = participant_kinds(read_manifest(folder))
         except ResultsError as error:

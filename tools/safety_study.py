@@ -105,7 +105,7 @@ def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record
     grow: an evaluation of other participants or seed, a scene's arm with fewer replicates than it has,
     or anything else."""
     from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
-    from teaming.study.replicates import replicate_folder, replicate_seeds
+    from teaming.study.replicates import index_studies, replicate_seeds
 
     if not (out / INDEX_FILE).exists() and out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
         raise ValueError(f"--out {out}: the folder is not empty and holds no {INDEX_FILE}; use a new --out")
@@ -127,9 +127,7 @@ def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record
                 raise ValueError(f"--out {out}: {path.relative_to(out)} has {key} = {old.get(key)!r}, this call "
                                  f"{value!r}; {advice} or use a new --out")
         if "replicates" in keys and isinstance(old.get("replicates"), int):
-            base = keys["base_seed"]
-            listed = [{"replicate": r, "seed": s, "folder": replicate_folder(path.parent, r, s).name}
-                      for r, s in enumerate(replicate_seeds(base, old["replicates"]))]
+            listed = index_studies(path.parent, replicate_seeds(keys["base_seed"], old["replicates"]))
             if old.get("studies") != listed:
                 raise ValueError(f"--out {out}: {path.relative_to(out)} lists other studies than its base seed "
                                  "gives; use a new --out")

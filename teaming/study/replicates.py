@@ -52,6 +52,11 @@ def replicate_folder(parent: Path, index: int, seed: int) -> Path:
     return parent / f"replicate-{index:03d}-seed-{seed}"
 
 
+def index_studies(parent: Path, seeds: Sequence[int]) -> list[dict[str, Any]]:
+    """The ``studies`` list of ``replicates.json``: per replicate its number, seed and folder name."""
+    return [{"replicate": r, "seed": s, "folder": replicate_folder(parent, r, s).name} for r, s in enumerate(seeds)]
+
+
 def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> dict[str, Any] | None:
     """The parent's index as it is, None if it has none; ResultsFolderError if ``index`` cannot use the folder.
 
@@ -104,8 +109,7 @@ def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn |
     check_writable(parent)
     index = {"package": "teaming", "created_at": now_utc(), "name": config.study.name,
              "base_seed": config.study.seed, "replicates": count,
-             "studies": [{"replicate": r, "seed": s, "folder": replicate_folder(parent, r, s).name}
-                         for r, s in enumerate(seeds)]}
+             "studies": index_studies(parent, seeds)}
     old = _check_index(parent, index, resume)
     studies: Sequence[tuple[Any, Path]] = [
         (dataclasses.replace(config, study=dataclasses.replace(config.study, seed=s)), replicate_folder(parent, r, s))

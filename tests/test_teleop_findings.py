@@ -82,6 +82,16 @@ def test_first_assistance_later_than_policy_trial_agrees_when_it_is() -> None:
     assert verdicts[finding.id] == "agrees"   # blend's first assist 25 s vs policy's 18 s trial
 
 
+def test_first_assistance_finding_reports_policy_trial_time_not_its_first_assistance() -> None:
+    finding = next(f for f in FINDINGS if f.kind == "exceeds")
+    episodes = _feeding(2)
+    row = next(r for r in judge_study(episodes, "feeding") if r["finding"] == finding.id)
+    policy = episodes[episodes["condition"] == "policy"]
+    blend = episodes[episodes["condition"] == "blend"]
+    assert row["mean_b"] == pytest.approx(policy["total_time_s"].mean())   # about 18 s, not policy's 0 s
+    assert row["mean_a"] == pytest.approx(blend["time_to_first_assist_s"].mean())
+
+
 def _grasping(seed: int, effect_s: float, n: int = 10) -> pd.DataFrame:
     rng = np.random.default_rng(seed)
     rows = []

@@ -256,7 +256,7 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     fewer = [*args, "--replicates-default", "1"]  # the last of a repeated option counts
     assert tool.main(fewer, trial_fn=stand_in_trial) == 2
     error = capsys.readouterr().err
-    assert "default/safe/replicates.json has replicates = 2, this call 1" in error
+    assert ("default/safe: cannot finish or grow it, replicates.json has replicates = 2, now 1; a replicates folder grows but does not shrink: pass --replicates-default 2 or more" in error)
     row_far = out / "row_far" / "safe" / "replicates.json"
     before = json.loads(row_far.read_text())["studies"]
     grown = [*args, "--replicates-varied", "2"]  # a larger K adds a study after the one there
@@ -269,4 +269,28 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     tampered["studies"][0]["seed"] += 1
     row_far.write_text(json.dumps(tampered))
     assert tool.main(grown, trial_fn=stand_in_trial) == 2  # refused before the default scene's studies
-    assert "row_far/safe/replicates.json lists other studies than its base seed gives" in capsys.readouterr().err
+    assert ("row_far/safe: cannot finish or grow it, replicates.json lists other studies than its base seed gives"
+            in capsys.readouterr().err)
+
+
+def test_a_shrunk_arm_is_refused_naming_the_option_that_sets_it(tool, tmp_path: Path) -> None:
+    from teaming.study.replicates import planned_index
+
+    out = tmp_path / "eval"
+
+    def batches(*counts: str) -> list:
+        return tool.plan(tool.build_parser().parse_args(["--out", str(out), "--scenes", "row_far", "--participants",
+                                                         "2", *counts]))
+
+    for scene, arm, config, count in batches("--comparison-varied", "2", "--replicates-varied", "3"):
+        (out / scene / arm).mkdir(parents=True)
+        (out / scene / arm / "replicates.json").write_text(json.dumps(planned_index(config, count, out / scene / arm)))
+    (out / "safety_study.json").write_text(json.dumps({"participants": 2, "seed": 0, "scenes": ["row_far"]}))
+    record = {"participants": 2, "seed": 0}
+    tool.check_folder(out, batches("--comparison-varied", "2", "--replicates-varied", "4"), record)  # grows: fine
+    with pytest.raises(ValueError, match=r"row_far/off: .* pass --comparison-varied 2 or more"):
+        tool.check_folder(out, batches("--comparison-varied", "1", "--replicates-varied", "3"), record)
+    with pytest.raises(ValueError, match=r"row_far/safe: .* pass --replicates-varied 3 or more"):
+        tool.check_folder(out, batches("--comparison-varied", "2", "--replicates-varied", "2"), record)
+    with pytest.raises(ValueError, match="seed = 0, this call 5"):
+        tool.check_folder(out, batches("--comparison-varied", "2"), {"participants": 2, "seed": 5})

@@ -102,35 +102,31 @@ def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
 
 def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record: dict[str, Any]) -> None:
     """ValueError (one line) if ``out`` holds files that this call would clash with rather than finish or
-    grow: an evaluation of other participants or seed, a scene's arm with fewer replicates than it has,
-    or anything else."""
-    from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
-    from teaming.study.replicates import index_studies, replicate_seeds
+    grow: an evaluation of other participants or seed, a scene's arm that its study could not finish or
+    grow (``teaming.study.replicates.check_parent``: fewer replicates than it has, another base seed), or
+    anything else."""
+    from teaming.study.replicates import check_parent
+    from teaming.study.results import ResultsFolderError
 
-    if not (out / INDEX_FILE).exists() and out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
+    index = out / INDEX_FILE
+    if not index.exists() and out.is_dir() and any(p.name[:1] != "." for p in out.iterdir()):
         raise ValueError(f"--out {out}: the folder is not empty and holds no {INDEX_FILE}; use a new --out")
-    expected = {out / INDEX_FILE: {"participants": record["participants"], "seed": record["seed"]}}
-    expected.update({out / scene / arm / REPLICATES_INDEX: {"replicates": count, "base_seed": config.study.seed}
-                     for scene, arm, config, count in batches})
-    for path, keys in expected.items():
-        if not path.exists():
-            continue
+    if index.exists():
         try:
-            old = json.loads(path.read_text())
+            old = json.loads(index.read_text())
         except (OSError, ValueError):
-            raise ValueError(f"--out {out}: {path} is unreadable; use a new --out") from None
-        for key, value in keys.items():
-            grows = key == "replicates" and isinstance(old.get(key), int) and old[key] < value  # adds studies
-            if old.get(key) != value and not grows:
-                advice = (f"pass {old.get(key)!r} or more" if key == "replicates" and isinstance(old.get(key), int)
-                          else "pass the same options")
-                raise ValueError(f"--out {out}: {path.relative_to(out)} has {key} = {old.get(key)!r}, this call "
-                                 f"{value!r}; {advice} or use a new --out")
-        if "replicates" in keys and isinstance(old.get("replicates"), int):
-            listed = index_studies(path.parent, replicate_seeds(keys["base_seed"], old["replicates"]))
-            if old.get("studies") != listed:
-                raise ValueError(f"--out {out}: {path.relative_to(out)} lists other studies than its base seed "
-                                 "gives; use a new --out")
+            raise ValueError(f"--out {out}: {INDEX_FILE} is unreadable; use a new --out") from None
+        for key in ("participants", "seed"):
+            if old.get(key) != record[key]:
+                raise ValueError(f"--out {out}: {INDEX_FILE} has {key} = {old.get(key)!r}, this call "
+                                 f"{record[key]!r}; pass the same options or use a new --out")
+    for scene, arm, config, count in batches:
+        goal = ARMS[arm].goal
+        flag = f"--{'replicates' if goal else 'comparison'}-{'default' if scene == DEFAULT_SCENE else 'varied'}"
+        try:
+            check_parent(config, count, out / scene / arm, resume=True, flag=flag, action="finish or grow it")
+        except ResultsFolderError as exc:
+            raise ValueError(str(exc)) from None  # names the arm's folder
 
 
 def write_index(out: Path, record: dict[str, Any]) -> None:

@@ -57,7 +57,25 @@ def index_studies(parent: Path, seeds: Sequence[int]) -> list[dict[str, Any]]:
     return [{"replicate": r, "seed": s, "folder": replicate_folder(parent, r, s).name} for r, s in enumerate(seeds)]
 
 
-def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> dict[str, Any] | None:
+def planned_index(config: Any, count: int, parent: Path) -> dict[str, Any]:
+    """The ``replicates.json`` that ``count`` replicates of ``config``'s study under ``parent`` write."""
+    return {"package": "teaming", "created_at": now_utc(), "name": config.study.name,
+            "base_seed": config.study.seed, "replicates": count,
+            "studies": index_studies(parent, replicate_seeds(config.study.seed, count))}
+
+
+def check_parent(config: Any, count: int, parent: Path, *, resume: bool, flag: str = "--replicates",
+                 action: str = "--resume") -> dict[str, Any] | None:
+    """The index ``parent`` holds (None if none); ResultsFolderError (one line) if ``count`` replicates
+    of ``config``'s study cannot finish or grow it: the one rule of what a replicates folder accepts.
+
+    ``flag`` names the option that sets ``count`` and ``action`` what the caller does to the folder,
+    in the message."""
+    return _check_index(Path(parent), planned_index(config, count, Path(parent)), resume, flag, action)
+
+
+def _check_index(parent: Path, index: dict[str, Any], resume: bool, flag: str = "--replicates",
+                 action: str = "--resume") -> dict[str, Any] | None:
     """The parent's index as it is, None if it has none; ResultsFolderError if ``index`` cannot use the folder.
 
     On ``--resume`` the folder may grow (a larger K adds studies after the ones it has, whose seeds
@@ -75,23 +93,23 @@ def _check_index(parent: Path, index: dict[str, Any], resume: bool) -> dict[str,
     try:
         old = json.loads(path.read_text())
     except (OSError, ValueError):
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} is unreadable") from None
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} is unreadable") from None
     if old.get("base_seed") != index["base_seed"]:
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has base_seed = "
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} has base_seed = "
                                  f"{old.get('base_seed')!r}, now {index['base_seed']!r}; use --out for a new folder")
     if old.get("name") != index["name"]:
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} holds study {old.get('name')!r}, now "
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} holds study {old.get('name')!r}, now "
                                  f"{index['name']!r}; use --out for a new folder")
     if not isinstance(old.get("replicates"), int) or isinstance(old["replicates"], bool):
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has no whole number of replicates "
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} has no whole number of replicates "
                                  f"({old.get('replicates')!r}); use --out for a new folder")
     if old["replicates"] > index["replicates"]:
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} has replicates = "
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} has replicates = "
                                  f"{old['replicates']}, now {index['replicates']}; a replicates folder "
-                                 f"grows but does not shrink: pass --replicates {old['replicates']} or more, "
+                                 f"grows but does not shrink: pass {flag} {old['replicates']} or more, "
                                  "or --out for a new folder")
     if old.get("studies") != index["studies"][:old["replicates"]]:
-        raise ResultsFolderError(f"{parent}: cannot --resume, {INDEX_FILE} lists other studies than its "
+        raise ResultsFolderError(f"{parent}: cannot {action}, {INDEX_FILE} lists other studies than its "
                                  f"base seed gives; use --out for a new folder")
     return old
 
@@ -107,9 +125,7 @@ def run_replicates(config: Any, count: int, *, parent: Path, trial_fn: TrialFn |
     seeds = replicate_seeds(config.study.seed, count)
     parent = Path(parent)
     check_writable(parent)
-    index = {"package": "teaming", "created_at": now_utc(), "name": config.study.name,
-             "base_seed": config.study.seed, "replicates": count,
-             "studies": index_studies(parent, seeds)}
+    index = planned_index(config, count, parent)
     old = _check_index(parent, index, resume)
     studies: Sequence[tuple[Any, Path]] = [
         (dataclasses.replace(config, study=dataclasses.replace(config.study, seed=s)), replicate_folder(parent, r, s))

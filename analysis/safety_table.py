@@ -209,7 +209,7 @@ def write_tables(root: Path, out: Path) -> str:
         Table(_shown(goals), f"{FAST_SAFE} against the goals, per scene"),
     ]
     (out / "safety_table.md").write_text(to_markdown(blocks))
-    studies = int(episodes.groupby(["scene", "replicate"]).ngroups)
+    studies = int(episodes.groupby(["scene", "arm", "replicate"]).ngroups)  # a study: one arm of one replicate
     return (f"wrote safety_table.csv, safety_goals.csv and safety_table.md in {out} ({studies} studies"
             + (f", {left_out} not complete left out" if left_out else "") + ")")
 

@@ -160,7 +160,7 @@ def test_the_paper_exclusion_is_per_study_not_pooled_over_the_arms(tmp_path: Pat
     assert result.loc["fixed"].paper_trials == 1 and result.loc["fixed"].under_8cm_paper == 0  # replicate 1 only
     assert result.loc["policy_fast+ssm"].paper_trials == 3 and result.loc["policy_fast+ssm"].under_8cm_paper == 1
     line = write_tables(root, root)
-    assert "1 not complete left out" in line
+    assert "(6 studies, 1 not complete left out)" in line  # off 2 + ssm 1 + safe 3: a study is an arm of a replicate
     assert {"safety_table.csv", "safety_goals.csv", "safety_table.md"} <= {p.name for p in root.iterdir()}
     assert "policy_fast+ssm" in (root / "safety_table.md").read_text()
 

@@ -97,7 +97,48 @@ def test_a_lost_track_forbids_every_box_until_the_hand_is_seen_again():
     assert robot.stamped.any()
 
 
-@pytest.mark.parametrize("field", ["restriction_clearance_m", "hand_uncertainty_m"])
+def _edge_hand(t: float) -> Hand:
+    """A hand tying box 1 whose sample ages as a 30 Hz, 66 ms tracker's do at 50 Hz control: the
+    restriction's radius about it (clearance + uncertainty + 1 m/s x age) crosses box 2, 0.30 m away,
+    on some ticks and not on others."""
+    age = 0.066 + (t % (1 / 30))
+    return Hand(TOPS[1] + [0.0, 0.0, 0.0], age_s=age)
+
+
+def _forbidden_box_2(s: PolicyScheduler, robot: KinematicRobot, hand_at, ticks: int, t0: float = 0.0) -> list[bool]:
+    out = []
+    for i in range(1, ticks + 1):
+        t = t0 + i * DT
+        robot.apply(s.act(observation(t, robot, hand_at(t))).tool_velocity_mps)
+        out.append(bool(s._forbidden_now[2]))
+    return out
+
+
+def test_a_hand_at_the_clearances_edge_forbids_the_box_steadily_not_every_other_tick():
+    raw = [distance_restriction(_edge_hand(i * DT).position, 0.075 + _edge_hand(i * DT).age_s, TOPS, 0.15)[2]
+           for i in range(1, 101)]
+    assert 0 < sum(raw) < len(raw)  # the situation: the bare rule flickers on box 2
+    for release_s, steady in ((0.5, True), (0.0, False)):
+        s, robot = scheduler(True), KinematicRobot()
+        s.config = replace(s.config, restriction_release_s=release_s)
+        robot.stamped[:] = [True, False, False, True]
+        forbidden = _forbidden_box_2(s, robot, _edge_hand, 100)
+        first = forbidden.index(True)
+        changes = sum(a != b for a, b in zip(forbidden[first:], forbidden[first + 1:]))
+        assert (changes == 0) is steady, (release_s, changes)  # the dwell holds it; without it, it flickers
+
+
+def test_a_forbidden_box_is_released_once_clear_for_the_dwell():
+    s, robot = scheduler(True), KinematicRobot()
+    s.config = replace(s.config, restriction_release_s=0.5)
+    robot.stamped[:] = [True, True, False, True]
+    near = Hand(TOPS[2] + TIE_OFFSET)
+    assert all(_forbidden_box_2(s, robot, lambda t: near, 10))
+    after = _forbidden_box_2(s, robot, lambda t: Hand(FAR_HAND), 40, t0=10 * DT)
+    assert after == [True] * 25 + [False] * 15  # clear from the first far tick; released 0.5 s (25 ticks) on
+
+
+@pytest.mark.parametrize("field", ["restriction_clearance_m", "hand_uncertainty_m", "restriction_release_s"])
 def test_negative_lengths_are_refused(field):
     with pytest.raises(ValueError, match=field):
         replace(PolicyConfig(), **{field: -0.1})

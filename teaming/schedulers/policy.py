@@ -17,8 +17,9 @@ box is the person's) pulls the robot toward a stand-off (home) instead.
 Beyond the paper, ``distance_restriction = true`` (off for the paper's policy)
 also forbids every box the tracked hand is at or heading for within
 ``restriction_clearance_m`` (``teaming.inference.restriction.distance_restriction``),
-with the hand's uncertainty; a lost hand forbids every box. With no allowed box
-left, every user goal's term heads for the stand-off: the robot retreats home and
+with the hand's uncertainty; a lost hand forbids every box. A forbidden box is
+released only once it has been clear for ``restriction_release_s``. With no allowed
+box left, every user goal's term heads for the stand-off: the robot retreats home and
 resumes when a box is allowed again, instead of stalling over a box.
 """
 
@@ -70,10 +71,16 @@ class PolicyConfig:
     restriction_clearance_m: float = param(0.15, Range(0, 10.0, "m", "a length"))
     """Hand (or its goal box) to a box's top centre under which that box is forbidden [prior: the
     8 cm collision threshold plus the robot hand's 4 cm link radius and 3 cm; under the 0.30 m
-    spacing of the paper's boxes less the default uncertainty, so its neighbours stay allowed]."""
+    spacing of the paper's boxes less the default uncertainty. With the sample's age added (the
+    default tracker's 66-100 ms at 1 m/s) the radius is 0.29-0.32 m, so a hand tying a box of the
+    paper's row forbids its neighbours on most ticks: docs/safety.md]."""
     hand_uncertainty_m: float = param(0.075, Range(0, 10.0, "m", "a length"))
     """How far the tracked hand may be from the true one, added to the clearance, plus the predictor's
     nominal hand speed times the sample's age [prior: 3 SDs of the default tracker's 2.5 cm error]."""
+    restriction_release_s: float = param(0.5, Range(0, 60.0, "s", "a duration"))
+    """A box the distance restriction forbids stays forbidden until it has been clear this long, so a
+    hand at the clearance's edge (the sample's age, noise, a tying motion) does not switch the robot
+    between the box and its retreat every tick [prior: 15 samples of the default 30 Hz tracker]."""
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -104,6 +111,7 @@ class PolicyScheduler(Scheduler):
         self._going_home = False
         self._aborting = False
         self._forbidden_now: NDArray[np.bool_] | None = None
+        self._clear_since_s = np.full(task.n_boxes, -math.inf)  # since when each box has been clear
         self.started_stamps: list[tuple[float, int]] = []
         self.aborted_stamps: list[tuple[float, int]] = []
         n = task.n_boxes
@@ -128,17 +136,24 @@ class PolicyScheduler(Scheduler):
         self._aborting = True
 
     def _forbidden(self, obs: Observation) -> NDArray[np.bool_] | None:
-        """The distance restriction's forbidden boxes this tick (None when the switch is off)."""
+        """The distance restriction's forbidden boxes this tick (None when the switch is off): those it
+        forbids now and those it forbade within the last ``restriction_release_s``."""
         c = self.config
         if not c.distance_restriction:
             return None
         hand = obs.tracked_hand
         if hand.state == "lost":
-            return np.ones(self.task.n_boxes, dtype=bool)  # the hand could be anywhere
-        uncertainty = c.hand_uncertainty_m + self.predictor_config.nominal_hand_speed_mps * float(hand.age_s)
-        belief = None if obs.task.tied.all() else self.prediction.belief
-        return distance_restriction(hand.position, uncertainty, self.task.box_top_centres,
-                                    c.restriction_clearance_m, belief, c.abort_belief)
+            now = np.ones(self.task.n_boxes, dtype=bool)  # the hand could be anywhere
+        else:
+            uncertainty = c.hand_uncertainty_m + self.predictor_config.nominal_hand_speed_mps * float(hand.age_s)
+            belief = None if obs.task.tied.all() else self.prediction.belief
+            now = distance_restriction(hand.position, uncertainty, self.task.box_top_centres,
+                                       c.restriction_clearance_m, belief, c.abort_belief)
+        self._clear_since_s[now] = math.inf  # forbidden: clear from no time yet
+        newly_clear = ~now & (self._clear_since_s == math.inf)
+        self._clear_since_s[newly_clear] = obs.t_s
+        # a box is released once clear for the dwell (to rounding of the tick times)
+        return obs.t_s - self._clear_since_s < c.restriction_release_s - 1e-9
 
     def _belief_on(self, k: int, obs: Observation) -> float:
         belief = self.prediction.belief

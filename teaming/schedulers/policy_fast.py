@@ -62,6 +62,8 @@ class FastPolicyConfig:
     """``[policy] restriction_clearance_m`` for this scheduler [prior]."""
     hand_uncertainty_m: float = param(0.075, Range(0, 10.0, "m", "a length"))
     """``[policy] hand_uncertainty_m`` for this scheduler [prior]."""
+    restriction_release_s: float = param(0.5, Range(0, 60.0, "s", "a duration"))
+    """``[policy] restriction_release_s`` for this scheduler [prior]."""
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -88,7 +90,8 @@ class FastPolicyScheduler(PolicyScheduler):
                                 abort_belief=self.fast.abort_belief, return_home_between_stamps=False,
                                 distance_restriction=self.fast.distance_restriction,
                                 restriction_clearance_m=self.fast.restriction_clearance_m,
-                                hand_uncertainty_m=self.fast.hand_uncertainty_m))
+                                hand_uncertainty_m=self.fast.hand_uncertainty_m,
+                                restriction_release_s=self.fast.restriction_release_s))
 
     def _hand_distance(self, obs: Observation) -> float:
         hand = obs.tracked_hand

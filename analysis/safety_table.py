@@ -2,8 +2,8 @@
 
 Scheduler x scene -> studies, trials, contact trials, trials under 8 cm (on the paper's
 measure, the tracked hand joint on participants not excluded for tracking, and on the
-exact one), robot time ratio to ``fixed``, human idle time, time in protective stop and
-SSM violations; then, per scene, whether the fast safe scheduler meets issue 20's goals
+exact one), trials that stalled or ran to the time limit, robot time ratio to ``fixed``,
+human idle time, time in protective stop and SSM violations; then, per scene, whether the fast safe scheduler meets issue 20's goals
 and by how much it misses those it does not. Writes ``safety_table.csv``,
 ``safety_goals.csv`` and ``safety_table.md`` into DIR (or ``--out``). Reads the
 manifests and ``episodes.csv`` of the complete studies only (docs/safety.md, "The
@@ -32,7 +32,7 @@ from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE
 INDEX_FILE = "safety_study.json"
 """DIR's record of the evaluation: scenes, replicates per scene, participants, seed (tools/safety_study.py)."""
 COLUMNS = ("contact", "kinect_min_distance_m", "tracking_excluded", "min_distance_m", "robot_duration_s",
-           "idle_s", "protective_stop_s", "ssm_violations")
+           "idle_s", "protective_stop_s", "ssm_violations", "end_reason")
 """The episodes.csv columns the table reads."""
 MAX_ROBOT_TIME_RATIO = 1.05
 """Issue 20: the fast safe scheduler's robot time at most 1.05 x fixed's."""
@@ -101,12 +101,15 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
     frame["under_paper"] = frame["paper_kept"] & (pd.to_numeric(frame["kinect_min_distance_m"]) < threshold)
     frame["under_exact"] = pd.to_numeric(frame["min_distance_m"]) < threshold
     frame["contact"] = flags(frame["contact"])
+    # a trial that stalled or ran to the time limit (issue 20: no scheduler stalls); none recorded: not counted
+    reason = frame["end_reason"] if "end_reason" in frame else pd.Series(None, index=frame.index, dtype=object)
+    frame["not_completed"] = reason.notna() & (reason != "completed")
     frame["ssm_violation_trial"] = pd.to_numeric(frame["ssm_violations"]).gt(0).where(
         frame["ssm_violations"].notna())
     studies = frame.groupby(["scene", "replicate", "scheduler"], sort=False).agg(
         trials=("participant", "size"), contact_trials=("contact", "sum"), under_8cm_paper=("under_paper", "sum"),
         paper_trials=("paper_kept", "sum"), under_8cm_exact=("under_exact", "sum"),
-        robot_duration_s=("robot_duration_s", "mean"), idle_s=("idle_s", "mean"),
+        not_completed_trials=("not_completed", "sum"), robot_duration_s=("robot_duration_s", "mean"), idle_s=("idle_s", "mean"),
         protective_stop_s=("protective_stop_s", "mean"), ssm_violations=("ssm_violations", _sum_if_any),
         ssm_violation_trials=("ssm_violation_trial", _sum_if_any)).reset_index()
     fixed = studies[studies["scheduler"] == "fixed"].set_index(["scene", "replicate"])["robot_duration_s"]
@@ -115,7 +118,8 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
     table = studies.groupby(["scene", "scheduler"], sort=False).agg(
         studies=("replicate", "nunique"), trials=("trials", "sum"), contact_trials=("contact_trials", "sum"),
         under_8cm_paper=("under_8cm_paper", "sum"), paper_trials=("paper_trials", "sum"),
-        under_8cm_exact=("under_8cm_exact", "sum"), robot_time_ratio=("robot_time_ratio", "mean"),
+        under_8cm_exact=("under_8cm_exact", "sum"), not_completed_trials=("not_completed_trials", "sum"),
+        robot_time_ratio=("robot_time_ratio", "mean"),
         ratio_studies=("robot_time_ratio", "count"),
         idle_s=("idle_s", "mean"), protective_stop_s=("protective_stop_s", "mean"),
         ssm_violations=("ssm_violations", _sum_if_any),
@@ -156,16 +160,20 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
                           f"{MAX_ROBOT_TIME_RATIO:g}" if math.isfinite(ratio) else "no fixed to compare robot time to")
         if not idle <= MAX_IDLE_S + TOLERANCE:
             misses.append(f"idle {idle:.3f} s, {idle - MAX_IDLE_S:.3f} s over {MAX_IDLE_S:g} s")
+        not_completed = int(getattr(row, "not_completed_trials", 0))
+        if not_completed > 0:
+            misses.append(f"{not_completed} of {int(row.trials)} trials stalled or ran to the time limit (goal 0)")
         goals_met = not misses
         if row.studies < needed:
             misses.append(f"{int(row.studies)} of the {needed} studies needed")
         rows.append({"scene": row.scene, "scheduler": scheduler, "studies": int(row.studies),
                      "studies_needed": needed, "contact_trials": int(row.contact_trials),
-                     "under_8cm_paper": int(row.under_8cm_paper), "robot_time_ratio": ratio,
+                     "under_8cm_paper": int(row.under_8cm_paper), "not_completed_trials": not_completed,
+                     "robot_time_ratio": ratio,
                      "ratio_studies": int(getattr(row, "ratio_studies", row.studies)), "idle_s": idle,
                      "goals_met": goals_met, "met": not misses, "shortfall": "; ".join(misses) or "-"})
     return pd.DataFrame(rows, columns=["scene", "scheduler", "studies", "studies_needed", "contact_trials",
-                                       "under_8cm_paper", "robot_time_ratio", "ratio_studies", "idle_s", "goals_met",
+                                       "under_8cm_paper", "not_completed_trials", "robot_time_ratio", "ratio_studies", "idle_s", "goals_met",
                                        "met", "shortfall"])
 
 
@@ -199,13 +207,15 @@ def write_tables(root: Path, out: Path) -> str:
                   f"the same study). under_8cm_paper: kinect_min_distance_m < {paper.COLLISION_THRESHOLD_M:g} m "
                   "on participants with no trial of the study excluded for tracking (paper_trials remain); "
                   f"under_8cm_exact: min_distance_m < {paper.COLLISION_THRESHOLD_M:g} m on every trial. "
+                  "not_completed_trials: trials that stalled or ran to the time limit. "
                   "'-': not monitored ([safety] mode = \"off\")."),
         Table(_shown(table), "scheduler x scene"),
         Heading(f"Issue 20's goals for {FAST_SAFE}", 2),
         Paragraph(f"0 contact and 0 trials under {paper.COLLISION_THRESHOLD_CM:g} cm on the paper's measure, robot "
                   f"time <= {MAX_ROBOT_TIME_RATIO:g} x fixed, idle <= {MAX_IDLE_S:g} s, in at least "
                   f"{STUDIES_NEEDED[DEFAULT_SCENE]} studies of the default scene and {STUDIES_NEEDED_VARIED} of "
-                  "each varied one. goals_met: the four goals; met: and enough studies."),
+                  "each varied one, and no trial stalled or ran to the time limit (issue 20: no scheduler "
+                  "stalls). goals_met: those goals; met: and enough studies."),
         Table(_shown(goals), f"{FAST_SAFE} against the goals, per scene"),
     ]
     (out / "safety_table.md").write_text(to_markdown(blocks))

@@ -25,11 +25,11 @@ NAN = math.nan
 
 def trial(replicate: int, scheduler: str, participant: int, *, robot_s: float, idle_s: float = 0.2,
           contact: bool = False, kinect_m: float = 0.3, exact_m: float = 0.3, excluded: bool = False,
-          stop_s: float = NAN, violations: float = NAN, scene: str = "default") -> dict:
+          stop_s: float = NAN, violations: float = NAN, scene: str = "default", end: str = "completed") -> dict:
     return {"scene": scene, "replicate": replicate, "scheduler": scheduler, "participant": participant,
             "contact": contact, "kinect_min_distance_m": kinect_m, "tracking_excluded": excluded,
             "min_distance_m": exact_m, "robot_duration_s": robot_s, "idle_s": idle_s,
-            "protective_stop_s": stop_s, "ssm_violations": violations}
+            "protective_stop_s": stop_s, "ssm_violations": violations, "end_reason": end}
 
 
 @pytest.fixture()
@@ -95,6 +95,18 @@ def test_a_scheduler_meeting_every_goal_in_enough_studies_is_met() -> None:
     assert goals.goals_met and goals.met and goals.shortfall == "-" and goals.studies_needed == 20
     fewer = goals_table(safety_table(pd.DataFrame(rows[:-2]))).iloc[0]
     assert fewer.goals_met and not fewer.met and "19 of the 20 studies needed" in fewer.shortfall
+
+
+def test_a_stalled_trial_is_counted_and_misses_the_goal() -> None:
+    rows = [trial(r, s, 0, robot_s=40.0, idle_s=0.3, stop_s=0.0, violations=0.0, scene="row_far")
+            for r in range(20) for s in ("fixed", "policy_fast+ssm")]
+    rows[3]["end_reason"], rows[7]["end_reason"], rows[0]["end_reason"] = "stalled", "time_limit", "stalled"  # odd: safe
+    table = safety_table(pd.DataFrame(rows)).set_index("scheduler")
+    assert table.loc["policy_fast+ssm", "not_completed_trials"] == 2 and table.loc["fixed", "not_completed_trials"] == 1
+    goals = goals_table(table.reset_index()).iloc[0]
+    assert not goals.goals_met and goals.shortfall == "2 of 20 trials stalled or ran to the time limit (goal 0)"
+    unknown = pd.DataFrame(rows).drop(columns="end_reason")  # a record without end reasons counts none
+    assert (safety_table(unknown)["not_completed_trials"] == 0).all()
 
 
 # --- the folder reader ---------------------------------------------------------------------------

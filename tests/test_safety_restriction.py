@@ -142,3 +142,41 @@ def test_a_forbidden_box_is_released_once_clear_for_the_dwell():
 def test_negative_lengths_are_refused(field):
     with pytest.raises(ValueError, match=field):
         replace(PolicyConfig(), **{field: -0.1})
+
+
+class PinnedRobot(KinematicRobot):
+    """A tool that does not move while ``pinned`` (an arm held at a joint limit on its way)."""
+
+    pinned = False
+
+    def apply(self, v):
+        if self.pinned:
+            self.velocity = np.zeros(3)
+            return
+        super().apply(v)
+
+
+def test_a_pinned_arm_is_sent_home_after_the_watchdog_time_and_then_stamps_the_box():
+    from teaming.schedulers.policy import STUCK_AFTER_S
+
+    s, robot = scheduler(True), PinnedRobot()
+    robot.stamped[:] = [False, True, True, True]
+    run(s, robot, lambda t: Hand(FAR_HAND), 30)          # on its way to box 0
+    robot.pinned = True
+    ticks = round(STUCK_AFTER_S / DT)
+    goals, _ = run(s, robot, lambda t: Hand(FAR_HAND), ticks - 1, t0=30 * DT)
+    assert not s.stuck_retreats and all(g == 0 for g in goals)   # still trying, under the watchdog time
+    goals, _ = run(s, robot, lambda t: Hand(FAR_HAND), 3, t0=(29 + ticks) * DT)
+    assert len(s.stuck_retreats) == 1 and goals[-1] is None        # gave up: home
+    robot.pinned = False
+    goals, tools = run(s, robot, lambda t: Hand(FAR_HAND), 600, t0=(32 + ticks) * DT)
+    assert np.min(np.linalg.norm(tools - HOME, axis=1)) < 0.02      # it went home
+    assert robot.stamped[0]                                         # and then stamped the box
+
+
+def test_the_paper_policy_has_no_watchdog():
+    s, robot = scheduler(False), PinnedRobot()
+    robot.stamped[:] = [False, True, True, True]
+    robot.pinned = True
+    goals, _ = run(s, robot, lambda t: Hand(FAR_HAND), 300)
+    assert not s.stuck_retreats and all(g == 0 for g in goals)

@@ -51,6 +51,14 @@ from teaming.schedulers.registry import register
 from teaming.schema import Range, check_fields, param
 
 _ZERO = np.zeros(3)
+STUCK_AFTER_S = 2.0
+"""With the distance restriction on, a tool commanded to move that has not moved for this long is
+pinned (an arm at a joint limit on its way to a box, as the safety evaluation's first runs found),
+so the robot gives up its course and goes home, from where every box is reachable [prior]."""
+STUCK_COMMAND_MPS = 0.05
+"""A command at least this fast (m/s) is a command to move, for ``STUCK_AFTER_S``."""
+STUCK_SPEED_MPS = 0.005
+"""A tool slower than this (m/s) has not moved, for ``STUCK_AFTER_S``."""
 
 
 @dataclass(frozen=True)
@@ -112,6 +120,9 @@ class PolicyScheduler(Scheduler):
         self._aborting = False
         self._forbidden_now: NDArray[np.bool_] | None = None
         self._clear_since_s = np.full(task.n_boxes, -math.inf)  # since when each box has been clear
+        self._commanded_mps = 0.0  # the speed of the last command
+        self._unmoved_since_s: float | None = None
+        self.stuck_retreats: list[float] = []  # when the watchdog sent a pinned arm home
         self.started_stamps: list[tuple[float, int]] = []
         self.aborted_stamps: list[tuple[float, int]] = []
         n = task.n_boxes
@@ -161,13 +172,37 @@ class PolicyScheduler(Scheduler):
 
     # -- one tick ----------------------------------------------------------------------
     def act(self, obs: Observation) -> RobotCommand:
-        """Follow the primitive if one is under way, else the teaming gradient."""
+        """Follow the primitive if one is under way, else the teaming gradient (with the distance
+        restriction on, first the watchdog: a pinned arm goes home)."""
+        command = self._decide(obs)
+        self._commanded_mps = float(np.linalg.norm(command.tool_velocity_mps))
+        return command
+
+    def _pinned(self, obs: Observation) -> bool:
+        """Whether the tool, commanded to move, has stood still for ``STUCK_AFTER_S`` (distance
+        restriction on only: the paper's policy is as the paper's)."""
+        if not self.config.distance_restriction:
+            return False
+        still = float(np.linalg.norm(obs.robot.tool_velocity)) < STUCK_SPEED_MPS
+        if not (still and self._commanded_mps >= STUCK_COMMAND_MPS):
+            self._unmoved_since_s = None
+            return False
+        if self._unmoved_since_s is None:
+            self._unmoved_since_s = obs.t_s
+        return obs.t_s - self._unmoved_since_s >= STUCK_AFTER_S - 1e-9
+
+    def _decide(self, obs: Observation) -> RobotCommand:
         self.prediction.observe(obs)
         belief = self.prediction.belief
         self._forbidden_now = self._forbidden(obs)
         t, tool = obs.t_s, obs.robot.tool_position
         stamped = obs.task.stamped
         tol = self.motion.arrival_tolerance_m
+        if self._pinned(obs):  # give up the course (a primitive or the teaming action) and go home
+            self.stuck_retreats.append(t)
+            self._stamp_box, self._descending, self._aborting, self._unmoved_since_s = None, False, False, None
+            self._go_home(t, tool)
+            return RobotCommand(self._follower.command(t, tool), None, belief)
         if self._follower is not None:
             if self._descending and stamped[self._stamp_box]:
                 self._descending = False  # touched: the rest is backing up

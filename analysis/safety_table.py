@@ -3,8 +3,8 @@
 Scheduler x scene -> studies, trials, contact trials, trials under 8 cm (on the paper's
 measure, the tracked hand joint on participants not excluded for tracking, and on the
 exact one), trials that stalled or ran to the time limit, robot time ratio to ``fixed``,
-human idle time, time in protective stop and SSM violations; then, per scene, whether the fast safe scheduler meets issue 20's goals
-and by how much it misses those it does not. Writes ``safety_table.csv``,
+human idle time, time in protective stop and SSM violations; then, per scene, whether the fast
+safe scheduler meets issue 20's goals and by how much it misses those it does not. Writes ``safety_table.csv``,
 ``safety_goals.csv`` and ``safety_table.md`` into DIR (or ``--out``). Reads the
 manifests and ``episodes.csv`` of the complete studies only (docs/safety.md, "The
 replicated evaluation").
@@ -109,7 +109,8 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
     studies = frame.groupby(["scene", "replicate", "scheduler"], sort=False).agg(
         trials=("participant", "size"), contact_trials=("contact", "sum"), under_8cm_paper=("under_paper", "sum"),
         paper_trials=("paper_kept", "sum"), under_8cm_exact=("under_exact", "sum"),
-        not_completed_trials=("not_completed", "sum"), robot_duration_s=("robot_duration_s", "mean"), idle_s=("idle_s", "mean"),
+        not_completed_trials=("not_completed", "sum"), robot_duration_s=("robot_duration_s", "mean"),
+        idle_s=("idle_s", "mean"),
         protective_stop_s=("protective_stop_s", "mean"), ssm_violations=("ssm_violations", _sum_if_any),
         ssm_violation_trials=("ssm_violation_trial", _sum_if_any)).reset_index()
     fixed = studies[studies["scheduler"] == "fixed"].set_index(["scene", "replicate"])["robot_duration_s"]
@@ -160,7 +161,7 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
                           f"{MAX_ROBOT_TIME_RATIO:g}" if math.isfinite(ratio) else "no fixed to compare robot time to")
         if not idle <= MAX_IDLE_S + TOLERANCE:
             misses.append(f"idle {idle:.3f} s, {idle - MAX_IDLE_S:.3f} s over {MAX_IDLE_S:g} s")
-        not_completed = int(getattr(row, "not_completed_trials", 0))
+        not_completed = int(row.not_completed_trials)
         if not_completed > 0:
             misses.append(f"{not_completed} of {int(row.trials)} trials stalled or ran to the time limit (goal 0)")
         goals_met = not misses
@@ -173,8 +174,8 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
                      "ratio_studies": int(getattr(row, "ratio_studies", row.studies)), "idle_s": idle,
                      "goals_met": goals_met, "met": not misses, "shortfall": "; ".join(misses) or "-"})
     return pd.DataFrame(rows, columns=["scene", "scheduler", "studies", "studies_needed", "contact_trials",
-                                       "under_8cm_paper", "not_completed_trials", "robot_time_ratio", "ratio_studies", "idle_s", "goals_met",
-                                       "met", "shortfall"])
+                                       "under_8cm_paper", "not_completed_trials", "robot_time_ratio", "ratio_studies",
+                                       "idle_s", "goals_met", "met", "shortfall"])
 
 
 def _shown(frame: pd.DataFrame) -> pd.DataFrame:

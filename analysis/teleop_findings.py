@@ -179,8 +179,11 @@ def judge_study(episodes: pd.DataFrame, study: str, alpha: float = ALPHA) -> lis
     for finding in (f for f in FINDINGS if f.study == study):
         means = {c: float(v) for c, v in frame.groupby("condition")[finding.column].mean().items()} \
             if finding.column in frame else {}
-        b_column = finding.versus or finding.column  # "exceeds" compares a's column with b's versus
-        mean_b = float(frame.loc[frame["condition"] == finding.b, b_column].mean()) if b_column in frame else math.nan
+        if not finding.versus:
+            mean_b = means.get(finding.b, math.nan)
+        else:  # "exceeds" compares a's column with b's versus
+            mean_b = float(frame.loc[frame["condition"] == finding.b, finding.versus].mean()) \
+                if finding.versus in frame else math.nan
         row: dict[str, object] = {"finding": finding.id, "mean_a": means.get(finding.a, math.nan),
                                   "mean_b": mean_b, "F": math.nan, "p": math.nan}
         if finding.column not in frame or frame["participant"].nunique() < 2:

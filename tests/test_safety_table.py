@@ -100,7 +100,8 @@ def test_a_scheduler_meeting_every_goal_in_enough_studies_is_met() -> None:
 def test_a_stalled_trial_is_counted_and_misses_the_goal() -> None:
     rows = [trial(r, s, 0, robot_s=40.0, idle_s=0.3, stop_s=0.0, violations=0.0, scene="row_far")
             for r in range(20) for s in ("fixed", "policy_fast+ssm")]
-    rows[3]["end_reason"], rows[7]["end_reason"], rows[0]["end_reason"] = "stalled", "time_limit", "stalled"  # odd: safe
+    # odd rows are the safe scheduler's, even ones fixed's
+    rows[3]["end_reason"], rows[7]["end_reason"], rows[0]["end_reason"] = "stalled", "time_limit", "stalled"
     table = safety_table(pd.DataFrame(rows)).set_index("scheduler")
     assert table.loc["policy_fast+ssm", "not_completed_trials"] == 2 and table.loc["fixed", "not_completed_trials"] == 1
     goals = goals_table(table.reset_index()).iloc[0]
@@ -268,7 +269,8 @@ def test_a_second_call_finishes_what_is_missing_and_writes_the_table(tool, tmp_p
     fewer = [*args, "--replicates-default", "1"]  # the last of a repeated option counts
     assert tool.main(fewer, trial_fn=stand_in_trial) == 2
     error = capsys.readouterr().err
-    assert ("default/safe: cannot finish or grow it, replicates.json has replicates = 2, now 1; a replicates folder grows but does not shrink: pass --replicates-default 2 or more" in error)
+    assert ("default/safe: cannot finish or grow it, replicates.json has replicates = 2, now 1; a replicates "
+            "folder grows but does not shrink: pass --replicates-default 2 or more" in error)
     row_far = out / "row_far" / "safe" / "replicates.json"
     before = json.loads(row_far.read_text())["studies"]
     grown = [*args, "--replicates-varied", "2"]  # a larger K adds a study after the one there

@@ -82,6 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def count_option(scene: str, arm: str) -> str:
+    """The option that sets how many studies ``arm`` of ``scene`` gets (``--replicates-default`` ...)."""
+    return f"--{'replicates' if ARMS[arm].goal else 'comparison'}-{'default' if scene == DEFAULT_SCENE else 'varied'}"
+
+
 def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
     """(scene, arm, config, replicates) of every study batch; ConfigError or ValueError for a mistake."""
     from teaming.config import load_experiment
@@ -89,12 +94,8 @@ def plan(args: argparse.Namespace) -> list[tuple[str, str, Any, int]]:
     batches = []
     for name in args.scenes or list(safety_scenes()):
         scene = safety_scenes()[name]
-        default = name == DEFAULT_SCENE
         for arm in ARMS.values():
-            if arm.goal:
-                count = args.replicates_default if default else args.replicates_varied
-            else:
-                count = args.comparison_default if default else args.comparison_varied
+            count = getattr(args, count_option(name, arm.name)[2:].replace("-", "_"))
             config = load_experiment(None, study_overrides(scene, arm, args.participants, args.seed))
             batches.append((name, arm.name, config, count))
     return batches
@@ -121,10 +122,9 @@ def check_folder(out: Path, batches: Sequence[tuple[str, str, Any, int]], record
                 raise ValueError(f"--out {out}: {INDEX_FILE} has {key} = {old.get(key)!r}, this call "
                                  f"{record[key]!r}; pass the same options or use a new --out")
     for scene, arm, config, count in batches:
-        goal = ARMS[arm].goal
-        flag = f"--{'replicates' if goal else 'comparison'}-{'default' if scene == DEFAULT_SCENE else 'varied'}"
         try:
-            check_parent(config, count, out / scene / arm, resume=True, flag=flag, action="finish or grow it")
+            check_parent(config, count, out / scene / arm, resume=True, flag=count_option(scene, arm),
+                         action="finish or grow it")
         except ResultsFolderError as exc:
             raise ValueError(str(exc)) from None  # names the arm's folder
 

@@ -120,7 +120,7 @@ class PolicyScheduler(Scheduler):
         self._aborting = False
         self._forbidden_now: NDArray[np.bool_] | None = None
         self._clear_since_s = np.full(task.n_boxes, -math.inf)  # since when each box has been clear
-        self._commanded_mps = 0.0  # the speed of the last command
+        self._last_velocity_mps = _ZERO  # the last command's tool velocity (read by the watchdog)
         self._unmoved_since_s: float | None = None
         self.stuck_retreats: list[float] = []  # when the watchdog sent a pinned arm home
         self.started_stamps: list[tuple[float, int]] = []
@@ -175,7 +175,7 @@ class PolicyScheduler(Scheduler):
         """Follow the primitive if one is under way, else the teaming gradient (with the distance
         restriction on, first the watchdog: a pinned arm goes home)."""
         command = self._decide(obs)
-        self._commanded_mps = float(np.linalg.norm(command.tool_velocity_mps))
+        self._last_velocity_mps = command.tool_velocity_mps
         return command
 
     def _pinned(self, obs: Observation) -> bool:
@@ -183,8 +183,9 @@ class PolicyScheduler(Scheduler):
         restriction on only: the paper's policy is as the paper's)."""
         if not self.config.distance_restriction:
             return False
-        still = float(np.linalg.norm(obs.robot.tool_velocity)) < STUCK_SPEED_MPS
-        if not (still and self._commanded_mps >= STUCK_COMMAND_MPS):
+        moving, commanded = obs.robot.tool_velocity, self._last_velocity_mps  # sqrt(v.v): norm without its overhead
+        still = math.sqrt(moving.dot(moving)) < STUCK_SPEED_MPS
+        if not (still and math.sqrt(commanded.dot(commanded)) >= STUCK_COMMAND_MPS):
             self._unmoved_since_s = None
             return False
         if self._unmoved_since_s is None:

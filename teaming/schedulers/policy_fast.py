@@ -7,7 +7,8 @@ paper's decision rule (hindsight-optimisation teaming over the belief, goal
 restriction set, re-planned every tick) and changes how it moves:
 
 - no return home between stamps: after backing up from a box it goes on to
-  the next (the goal set is re-evaluated at once);
+  the next (the goal set is re-evaluated at once), unless
+  ``return_home_between_stamps`` (the fast safe scheduler of docs/safety.md);
 - a speed profile from the belief: full speed when the belief agrees on where
   the robot should go (the belief mass heading for the chosen robot goal),
   slower when it is split, since a split belief is when the person's next
@@ -64,6 +65,12 @@ class FastPolicyConfig:
     """``[policy] hand_uncertainty_m`` for this scheduler [prior]."""
     restriction_release_s: float = param(0.5, Range(0, 60.0, "s", "a duration"))
     """``[policy] restriction_release_s`` for this scheduler [prior]."""
+    return_home_between_stamps: bool = False
+    """``[policy] return_home_between_stamps`` for this scheduler: go home after every stamp, as the
+    paper's policy does (False: straight on to the next box, this scheduler's own motion). Straight on
+    across a row at the stamp's height, holding the hand's heading, can wind the wrist onto J6 and
+    J7's limits, from where the arm no longer comes down onto the boxes at the row's ends; near
+    home the heading is free and the posture comes back (docs/calibration.md)."""
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -87,7 +94,8 @@ class FastPolicyScheduler(PolicyScheduler):
             motion=replace(motion, transit_speed_mps=max(motion.transit_speed_mps, self.fast.max_speed_mps)),
             predictor=predictor,
             policy=PolicyConfig(max_speed_mps=self.fast.max_speed_mps, epsilon_m=self.fast.epsilon_m,
-                                abort_belief=self.fast.abort_belief, return_home_between_stamps=False,
+                                abort_belief=self.fast.abort_belief,
+                                return_home_between_stamps=self.fast.return_home_between_stamps,
                                 distance_restriction=self.fast.distance_restriction,
                                 restriction_clearance_m=self.fast.restriction_clearance_m,
                                 hand_uncertainty_m=self.fast.hand_uncertainty_m,

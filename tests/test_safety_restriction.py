@@ -180,3 +180,18 @@ def test_the_paper_policy_has_no_watchdog():
     robot.pinned = True
     goals, _ = run(s, robot, lambda t: Hand(FAR_HAND), 300)
     assert not s.stuck_retreats and all(g == 0 for g in goals)
+
+
+def test_once_every_box_is_tied_a_hand_at_rest_within_the_radius_no_longer_holds_the_robot_off():
+    """A late tracker's sample age (0.35 s: 0.575 m radius) widens the restriction over the boxes by
+    a resting hand; while the person has a box left it keeps the robot off, once all are tied it ends."""
+    resting = Hand(TOPS[1] + [0.45, 0.0, 0.0], age_s=0.35)          # 0.45 m from box 1, 0.54 m from box 0
+    all_tied, one_left = np.ones(4, dtype=bool), np.array([True, True, True, False])
+    s, robot = scheduler(True), KinematicRobot()
+    robot.stamped[:] = [False, False, True, True]
+    run(s, robot, lambda t: resting, 400, tied=one_left)
+    assert not robot.stamped[:2].any() and not s.started_stamps
+    s, robot = scheduler(True), KinematicRobot()
+    robot.stamped[:] = [False, False, True, True]
+    run(s, robot, lambda t: resting, 1500, tied=all_tied)
+    assert robot.stamped.all()

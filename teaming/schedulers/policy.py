@@ -18,7 +18,8 @@ Beyond the paper, ``distance_restriction = true`` (off for the paper's policy)
 also forbids every box the tracked hand is at or heading for within
 ``restriction_clearance_m`` (``teaming.inference.restriction.distance_restriction``),
 with the hand's uncertainty; a lost hand forbids every box. A forbidden box is
-released only once it has been clear for ``restriction_release_s``. With no allowed
+released only once it has been clear for ``restriction_release_s``; once the person
+has tied every box the restriction ends, as the paper's does. With no allowed
 box left, every user goal's term heads for the stand-off: the robot retreats home and
 resumes when a box is allowed again, instead of stalling over a box.
 """
@@ -148,18 +149,22 @@ class PolicyScheduler(Scheduler):
 
     def _forbidden(self, obs: Observation) -> NDArray[np.bool_] | None:
         """The distance restriction's forbidden boxes this tick (None when the switch is off): those it
-        forbids now and those it forbade within the last ``restriction_release_s``."""
+        forbids now and those it forbade within the last ``restriction_release_s``; none once the
+        person has tied every box (as the paper's restriction set, which ends then too: else a hand
+        at rest within the radius, which a late tracker's sample age widens, would hold the robot
+        off its last boxes for good)."""
         c = self.config
         if not c.distance_restriction:
             return None
+        if obs.task.tied.all():  # the person has no box left: like the paper's set, the restriction ends
+            return np.zeros(self.task.n_boxes, dtype=bool)
         hand = obs.tracked_hand
         if hand.state == "lost":
             now = np.ones(self.task.n_boxes, dtype=bool)  # the hand could be anywhere
         else:
             uncertainty = c.hand_uncertainty_m + self.predictor_config.nominal_hand_speed_mps * float(hand.age_s)
-            belief = None if obs.task.tied.all() else self.prediction.belief
             now = distance_restriction(hand.position, uncertainty, self.task.box_top_centres,
-                                       c.restriction_clearance_m, belief, c.abort_belief)
+                                       c.restriction_clearance_m, self.prediction.belief, c.abort_belief)
         self._clear_since_s[now] = math.inf  # forbidden: clear from no time yet
         newly_clear = ~now & (self._clear_since_s == math.inf)
         self._clear_since_s[newly_clear] = obs.t_s

@@ -107,3 +107,15 @@ def test_the_interior_tracker_points_are_a_latin_hypercube_with_every_order_of_l
 def test_tracker_overrides_refuses_the_wrong_number_of_axes() -> None:
     with pytest.raises(ValueError, match="one per tracker axis"):
         tracker_overrides((0.5,))
+
+
+def test_every_study_of_the_evaluation_runs_the_same_robot_whose_null_space_leaves_the_heading_free_in_the_ramp():
+    from teaming.study.scenes import ARMS, safety_scenes, study_overrides
+
+    for scene in safety_scenes().values():
+        assert "robot" not in scene.overrides          # a scene never changes the robot
+        for arm in ARMS.values():
+            config = load_experiment(None, study_overrides(scene, arm, 2, 7)) if scene.name == "default" else None
+            assert study_overrides(scene, arm, 2, 7)["robot"] == {"heading_null_space": "free_in_ramp"}
+            if config is not None:
+                assert config.robot.heading_null_space == "free_in_ramp"

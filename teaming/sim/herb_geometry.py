@@ -144,7 +144,16 @@ class RobotConfig:
     (``teaming.sim.heading``), from the home and posture above; false leaves the heading
     free, from the right arm's ``FREE_HEADING_JOINT_POSITIONS_RAD``, as before commit
     2a713b1 (a change made after seeing a validation: docs/calibration.md). Tool IK (the
-    scene check's reach, ``Arm.solve_ik``) still solves at the held heading either way.
+    scene check's reach, ``Arm.solve_ik``) still solves at the held heading either way;
+    ``heading_null_space``: what the posture may move while the heading row is only partly
+    weighted (``teaming.sim.heading.heading_weight`` below 1, the ramp between home and the
+    boxes): ``"held"`` (the default, the controller of every result kept before the safety
+    evaluation's fourth run) takes the heading out of the null space at any weight above 0,
+    so a row of weight 0.01 takes as much of the posture's freedom as a full one;
+    ``"free_in_ramp"`` leaves the heading in the null space until the row's weight is 1, so
+    the posture may turn the hand there (``joint_velocity_command``; docs/calibration.md: with
+    ``"held"`` a wrist wound onto J6 and J7's limits by a far box did not come back near
+    home, and the arm pinned by the boxes on its own side).
     """
 
     joint_speed_limits_rad_s: tuple[float, ...] = param(HERB_JOINT_SPEED_LIMITS_RAD_S, Range(0, math.inf, "rad/s", "a speed", open_low=True))
@@ -157,6 +166,7 @@ class RobotConfig:
     drift_gain_per_s: float = param(5.0, Range(0, math.inf, "1/s", "a gain"))
     motor_max_torque_n_m: float = param(500.0, Range(0, math.inf, "N m", "a torque", open_low=True))
     hold_stamp_heading: bool = True
+    heading_null_space: Literal["held", "free_in_ramp"] = "held"
 
     def __post_init__(self) -> None:
         check_fields(self)

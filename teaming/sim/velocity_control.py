@@ -229,7 +229,8 @@ def joint_velocity_command(
     actual hand heading) is given: the hand turns about the vertical at the orientation
     gain times it, the row weighted by ``heading_weight`` (0 leaves the heading free, as
     without the row). It is solved by damped least squares; ``posture_rad_s``
-    (``posture_velocity``) goes into its exact null space. Where a joint would exceed its
+    (``posture_velocity``) goes into its exact null space (of the five tool rows alone while
+    the heading row's weight is below 1, with ``config.heading_null_space = "free_in_ramp"``). Where a joint would exceed its
     speed or its braking bound before a position limit, the whole velocity is scaled down
     (the tool slows on its path); a joint with no room left the way it is asked to go is
     first taken out of the task and the rest solved again (up to ``_MAX_HELD_JOINTS``
@@ -257,12 +258,17 @@ def joint_velocity_command(
     q = _floats(q_rad)
     low, high = _bounds(q, lower, upper, speeds, config.joint_acceleration_limit_rad_s2, dt_s)
     task_jacobian = jacobian[:len(rows)]
+    # "free_in_ramp": a heading row not fully weighted leaves the heading in the null space
+    null_rows = 5 if (len(rows) == 6 and heading_weight < 1.0
+                      and config.heading_null_space == "free_in_ramp") else len(rows)
     inverse, null = damped_inverse_and_null_space(task_jacobian, config.dls_damping)
+    if null_rows < len(rows):
+        null = damped_inverse_and_null_space(task_jacobian[:null_rows], config.dls_damping)[1]
     wanted = inverse @ task + null @ posture_rad_s
     fraction = _fraction([0.0] * len(q), wanted.tolist(), low, high)
     if fraction < 1.0 and _any_stuck(wanted.tolist(), low, high):
         wanted, fraction, null = _without_held_joints(task_jacobian, task, posture_rad_s, wanted, fraction, null,
-                                                      np.array(low), np.array(high), config.dls_damping)
+                                                      np.array(low), np.array(high), config.dls_damping, null_rows)
     command = _bounded(wanted * fraction, null, previous_rad_s, low, high,
                        config.joint_acceleration_limit_rad_s2 * dt_s)
     drift_gain = config.drift_gain_per_s
@@ -285,14 +291,15 @@ def _any_stuck(candidate: Sequence[float], low: Sequence[float], high: Sequence[
 def _without_held_joints(
     task_jacobian: NDArray[np.float64], task: NDArray[np.float64], posture_rad_s: NDArray[np.float64],
     wanted: NDArray[np.float64], fraction: float, null: NDArray[np.float64],
-    low: NDArray[np.float64], high: NDArray[np.float64], damping: float,
+    low: NDArray[np.float64], high: NDArray[np.float64], damping: float, null_rows: int | None = None,
 ) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
     """``(wanted, fraction, null)`` after taking held joints out of the task (the gift-wrap rule).
 
     A joint held at a position limit (no room left the way it is asked to go) would
     scale the whole motion to nothing: take it out of the task and solve again with
     the others (saturation in the null space), joint by joint as more turn out to be
-    held, keeping the solution that moves the tool furthest."""
+    held, keeping the solution that moves the tool furthest. ``null_rows``: how many of the
+    task's rows the null space leaves unchanged, as in ``joint_velocity_command`` (None: all)."""
     held = np.zeros(len(wanted), dtype=bool)
     candidate = wanted
     for _ in range(_MAX_HELD_JOINTS):
@@ -306,6 +313,8 @@ def _without_held_joints(
         reduced = task_jacobian.copy()
         reduced[:, held] = 0.0
         inverse_r, null_r = damped_inverse_and_null_space(reduced, damping)
+        if null_rows is not None and null_rows < len(reduced):
+            null_r = damped_inverse_and_null_space(reduced[:null_rows], damping)[1]
         null_r[held, :] = 0.0     # a held joint is no free motion: it would move the tool
         null_r[:, held] = 0.0
         candidate = inverse_r @ task + null_r @ posture_rad_s

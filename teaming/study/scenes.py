@@ -152,10 +152,19 @@ def safety_scenes() -> Mapping[str, Scene]:
     return MappingProxyType({scene.name: scene for scene in scenes})
 
 
+EVALUATION_ROBOT: Overrides = MappingProxyType({"robot": MappingProxyType({"heading_null_space": "free_in_ramp"})})
+"""The robot every study of the evaluation runs, every scene and arm alike: velocity control
+whose null space leaves the hand's heading to the posture until the heading row is fully
+weighted (``RobotConfig.heading_null_space``). With the default ``"held"`` the arm pinned by the boxes
+on its own side after a far box, for every scheduler that went there in that order
+(docs/calibration.md); the default stays so that the results kept before stand."""
+
+
 def study_overrides(scene: Scene, arm: Arm, participants: int | None, seed: int) -> dict[str, dict[str, Any]]:
-    """The overrides of one study: the scene's, then the arm's, then [study] conditions, participants, seed."""
+    """The overrides of one study: the evaluation's robot, the scene's, then the arm's, then [study]
+    conditions, participants, seed."""
     merged: dict[str, dict[str, Any]] = {}
-    for overrides in (scene.overrides, arm.overrides):
+    for overrides in (EVALUATION_ROBOT, scene.overrides, arm.overrides):
         for section, keys in overrides.items():
             merged.setdefault(section, {}).update(keys)
     study = merged.setdefault("study", {})

@@ -157,7 +157,7 @@ class PinnedRobot(KinematicRobot):
 
 
 def test_a_pinned_arm_is_sent_home_after_the_watchdog_time_and_then_stamps_the_box():
-    from teaming.schedulers.policy import STUCK_AFTER_S
+    from teaming.schedulers.policy import STUCK_AFTER_S, STUCK_HOME_DWELL_S
 
     s, robot = scheduler(True), PinnedRobot()
     robot.stamped[:] = [False, True, True, True]
@@ -169,9 +169,12 @@ def test_a_pinned_arm_is_sent_home_after_the_watchdog_time_and_then_stamps_the_b
     goals, _ = run(s, robot, lambda t: Hand(FAR_HAND), 3, t0=(29 + ticks) * DT)
     assert len(s.stuck_retreats) == 1 and goals[-1] is None        # gave up: home
     robot.pinned = False
-    goals, tools = run(s, robot, lambda t: Hand(FAR_HAND), 600, t0=(32 + ticks) * DT)
-    assert np.min(np.linalg.norm(tools - HOME, axis=1)) < 0.02      # it went home
-    assert robot.stamped[0]                                         # and then stamped the box
+    goals, tools = run(s, robot, lambda t: Hand(FAR_HAND), 1000, t0=(32 + ticks) * DT)
+    at_home = np.linalg.norm(tools - HOME, axis=1) < 0.02
+    arrived = int(np.flatnonzero(at_home)[0])                       # it went home
+    left = arrived + int(np.flatnonzero(~at_home[arrived:])[0])
+    assert (left - arrived) * DT >= STUCK_HOME_DWELL_S - DT         # waited there the dwell, then left
+    assert robot.stamped[0]                                         # and stamped the box
 
 
 def test_the_paper_policy_has_no_watchdog():

@@ -180,6 +180,14 @@ def stamp_primitive(tool: NDArray[np.float64], approach: NDArray[np.float64],
     return plan_path(points, speeds, pauses)
 
 
+def with_pause(trajectory: Trajectory, pause_s: float) -> Trajectory:
+    """``trajectory`` followed by a hold of ``pause_s`` at its end (itself if ``pause_s`` is 0)."""
+    if pause_s <= 0.0:
+        return trajectory
+    end = trajectory.waypoints[-1]
+    return Trajectory(np.vstack([trajectory.waypoints, end]), np.r_[trajectory.durations_s, pause_s])
+
+
 def move_to(start: NDArray[np.float64], end: NDArray[np.float64], config: MotionConfig,
             via_height_m: float | None = None) -> Trajectory:
     """A transit move from ``start`` to ``end``, over ``via_height_m`` if given."""

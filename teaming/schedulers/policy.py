@@ -46,6 +46,7 @@ from teaming.schedulers.motion import (
     TrajectoryFollower,
     move_to,
     stamp_primitive,
+    with_pause,
 )
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.schedulers.registry import register
@@ -60,6 +61,11 @@ STUCK_COMMAND_MPS = 0.05
 """A command at least this fast (m/s) is a command to move, for ``STUCK_AFTER_S``."""
 STUCK_SPEED_MPS = 0.005
 """A tool slower than this (m/s) has not moved, for ``STUCK_AFTER_S``."""
+STUCK_HOME_DWELL_S = 8.0
+"""How long an arm the watchdog sent home waits there before it starts again: at home the hand's
+heading is free and the posture unwinds a wrist wound onto J6 and J7's limits, at ``[robot]
+posture_gain_per_s`` (0.3/s: after 8 s, 9 % of the wind is left) [prior; docs/calibration.md:
+with ``[robot] heading_null_space = "free_in_ramp"`` it ended 2 of the 3 time-outs left]."""
 
 
 @dataclass(frozen=True)
@@ -207,7 +213,7 @@ class PolicyScheduler(Scheduler):
         if self._pinned(obs):  # give up the course (a primitive or the teaming action) and go home
             self.stuck_retreats.append(t)
             self._stamp_box, self._descending, self._aborting, self._unmoved_since_s = None, False, False, None
-            self._go_home(t, tool)
+            self._go_home(t, tool, dwell_s=STUCK_HOME_DWELL_S)
             return RobotCommand(self._follower.command(t, tool), None, belief)
         if self._follower is not None:
             if self._descending and stamped[self._stamp_box]:
@@ -263,10 +269,10 @@ class PolicyScheduler(Scheduler):
         """The teaming action's velocity as commanded (the paper's policy: unchanged)."""
         return velocity
 
-    def _go_home(self, t: float, tool: NDArray[np.float64]) -> None:
+    def _go_home(self, t: float, tool: NDArray[np.float64], dwell_s: float = 0.0) -> None:
         self._follower = TrajectoryFollower(
-            move_to(tool, self.task.home_tool_position, self.motion,
-                    via_height_m=float(self.task.approach[0, 2])),
+            with_pause(move_to(tool, self.task.home_tool_position, self.motion,
+                               via_height_m=float(self.task.approach[0, 2])), dwell_s),
             t, self.motion.tracking_gain_per_s)
         self._going_home = True
 

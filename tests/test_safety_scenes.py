@@ -110,12 +110,10 @@ def test_tracker_overrides_refuses_the_wrong_number_of_axes() -> None:
 
 
 def test_every_study_of_the_evaluation_runs_the_same_robot_whose_null_space_leaves_the_heading_free_in_the_ramp():
-    from teaming.study.scenes import ARMS, safety_scenes, study_overrides
-
-    for scene in safety_scenes().values():
+    for scene in SCENES.values():
         assert "robot" not in scene.overrides          # a scene never changes the robot
         for arm in ARMS.values():
-            config = load_experiment(None, study_overrides(scene, arm, 2, 7)) if scene.name == "default" else None
             assert study_overrides(scene, arm, 2, 7)["robot"] == {"heading_null_space": "free_in_ramp"}
-            if config is not None:
-                assert config.robot.heading_null_space == "free_in_ramp"
+    default = SCENES[DEFAULT_SCENE]
+    for arm in ARMS.values():
+        assert load_experiment(None, study_overrides(default, arm, 2, 7)).robot.heading_null_space == "free_in_ramp"

@@ -7,7 +7,8 @@ layouts, trackers and populations) this runs replicated studies
 policy, policy_fast, ``[safety] mode = "off"``), ``ssm`` (policy under speed and separation
 monitoring) and ``safe`` (the fast safe scheduler: policy_fast under the monitor with its
 restriction by distance, going home between stamps). Issue 20's goals are judged on
-``safe``, which gets ``--replicates-default`` / ``--replicates-varied`` studies (100 and 20, the issue's counts);
+``safe``, which gets ``--replicates-default`` / ``--replicates-varied`` studies (100 and 20,
+the issue's counts);
 the comparisons ``off`` and ``ssm`` get ``--comparison-default`` / ``--comparison-varied``
 (10 and 3). Every arm of a replicate has the same seed, so the same participants, and
 replicate seeds do not depend on K, so the first comparison replicates pair with the first

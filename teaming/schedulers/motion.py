@@ -180,17 +180,10 @@ def stamp_primitive(tool: NDArray[np.float64], approach: NDArray[np.float64],
     return plan_path(points, speeds, pauses)
 
 
-def with_pause(trajectory: Trajectory, pause_s: float) -> Trajectory:
-    """``trajectory`` followed by a hold of ``pause_s`` at its end (itself if ``pause_s`` is 0)."""
-    if pause_s <= 0.0:
-        return trajectory
-    end = trajectory.waypoints[-1]
-    return Trajectory(np.vstack([trajectory.waypoints, end]), np.r_[trajectory.durations_s, pause_s])
-
-
 def move_to(start: NDArray[np.float64], end: NDArray[np.float64], config: MotionConfig,
-            via_height_m: float | None = None) -> Trajectory:
-    """A transit move from ``start`` to ``end``, over ``via_height_m`` if given."""
+            via_height_m: float | None = None, pause_at_end_s: float = 0.0) -> Trajectory:
+    """A transit move from ``start`` to ``end``, over ``via_height_m`` if given, then a hold
+    of ``pause_at_end_s`` there."""
     points = [np.asarray(start, float)]
     if via_height_m is not None:
         points.append(np.array([start[0], start[1], max(start[2], via_height_m)]))
@@ -200,9 +193,10 @@ def move_to(start: NDArray[np.float64], end: NDArray[np.float64], config: Motion
     keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9]
     pts = pts[keep]
     if len(pts) == 1:
-        pts = np.array([pts[0], pts[0]])
-        return Trajectory(pts, np.array([0.0]))
-    return plan_path(pts, np.full(len(pts) - 1, config.transit_speed_mps))
+        pts = np.array([pts[0], pts[0]])  # already there: a move of no length
+    pauses = np.zeros(len(pts) - 1)
+    pauses[-1] = pause_at_end_s
+    return plan_path(pts, np.full(len(pts) - 1, config.transit_speed_mps), pauses)
 
 
 class TrajectoryFollower:

@@ -46,7 +46,6 @@ from teaming.schedulers.motion import (
     TrajectoryFollower,
     move_to,
     stamp_primitive,
-    with_pause,
 )
 from teaming.schedulers.prediction import HandGoalPredictor
 from teaming.schedulers.registry import register
@@ -271,8 +270,8 @@ class PolicyScheduler(Scheduler):
 
     def _go_home(self, t: float, tool: NDArray[np.float64], dwell_s: float = 0.0) -> None:
         self._follower = TrajectoryFollower(
-            with_pause(move_to(tool, self.task.home_tool_position, self.motion,
-                               via_height_m=float(self.task.approach[0, 2])), dwell_s),
+            move_to(tool, self.task.home_tool_position, self.motion,
+                    via_height_m=float(self.task.approach[0, 2]), pause_at_end_s=dwell_s),
             t, self.motion.tracking_gain_per_s)
         self._going_home = True
 

@@ -230,8 +230,8 @@ def joint_velocity_command(
     gain times it, the row weighted by ``heading_weight`` (0 leaves the heading free, as
     without the row). It is solved by damped least squares; ``posture_rad_s``
     (``posture_velocity``) goes into its exact null space (of the five tool rows alone while
-    the heading row's weight is below 1, with ``config.heading_null_space = "free_in_ramp"``). Where a joint would exceed its
-    speed or its braking bound before a position limit, the whole velocity is scaled down
+    the heading row's weight is below 1, with ``config.heading_null_space = "free_in_ramp"``).
+    Where a joint would exceed its speed or its braking bound before a position limit, the whole velocity is scaled down
     (the tool slows on its path); a joint with no room left the way it is asked to go is
     first taken out of the task and the rest solved again (up to ``_MAX_HELD_JOINTS``
     joints, one pass each), keeping the solution that lets the largest fraction through.
@@ -291,7 +291,7 @@ def _any_stuck(candidate: Sequence[float], low: Sequence[float], high: Sequence[
 def _without_held_joints(
     task_jacobian: NDArray[np.float64], task: NDArray[np.float64], posture_rad_s: NDArray[np.float64],
     wanted: NDArray[np.float64], fraction: float, null: NDArray[np.float64],
-    low: NDArray[np.float64], high: NDArray[np.float64], damping: float, null_rows: int | None = None,
+    low: NDArray[np.float64], high: NDArray[np.float64], damping: float, null_rows: int,
 ) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
     """``(wanted, fraction, null)`` after taking held joints out of the task (the gift-wrap rule).
 
@@ -299,7 +299,7 @@ def _without_held_joints(
     scale the whole motion to nothing: take it out of the task and solve again with
     the others (saturation in the null space), joint by joint as more turn out to be
     held, keeping the solution that moves the tool furthest. ``null_rows``: how many of the
-    task's rows the null space leaves unchanged, as in ``joint_velocity_command`` (None: all)."""
+    task's rows the null space leaves unchanged, as in ``joint_velocity_command``."""
     held = np.zeros(len(wanted), dtype=bool)
     candidate = wanted
     for _ in range(_MAX_HELD_JOINTS):
@@ -313,7 +313,7 @@ def _without_held_joints(
         reduced = task_jacobian.copy()
         reduced[:, held] = 0.0
         inverse_r, null_r = damped_inverse_and_null_space(reduced, damping)
-        if null_rows is not None and null_rows < len(reduced):
+        if null_rows < len(reduced):
             null_r = damped_inverse_and_null_space(reduced[:null_rows], damping)[1]
         null_r[held, :] = 0.0     # a held joint is no free motion: it would move the tool
         null_r[:, held] = 0.0

@@ -46,9 +46,9 @@ ARMS: Mapping[str, Arm] = MappingProxyType({
     "off": Arm("off", ("fixed", "plan", "policy", "policy_fast"), {}, ""),
     # [safety] is study-wide, so the monitored schedulers are other studies with the same seeds (the
     # same participants). The paper's policy runs under the monitor as it is; the fast safe scheduler
-    # of issue 20 is policy_fast under the monitor with its restriction by distance and the paper's return
-# home between stamps (docs/calibration.md: straight on, the wrist wound on the row's ends), an arm of its own
-    # so that its many replicates do not need as many of the comparisons.
+    # of issue 20 is policy_fast under the monitor with its restriction by distance and the paper's
+    # return home between stamps (docs/calibration.md: straight on, the wrist wound on the row's ends),
+    # an arm of its own so that its many replicates do not need as many of the comparisons.
     "ssm": Arm("ssm", ("policy",), {"safety": {"mode": "ssm"}}, "+ssm"),
     "safe": Arm("safe", ("policy_fast",),
                 {"safety": {"mode": "ssm"},

@@ -12,7 +12,6 @@ replicated evaluation").
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Sequence
@@ -24,13 +23,11 @@ import pandas as pd
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
 from analysis.load import ResultsError, flags, load_results
-from analysis.replicates_folder import complete_studies
+from analysis.safety_folder import evaluation_studies, ordered
 from teaming import paper
 from teaming.arguments import OneLineParser
 from teaming.study.scenes import ARMS, DEFAULT_SCENE, FAST_SAFE
 
-INDEX_FILE = "safety_study.json"
-"""DIR's record of the evaluation: scenes, replicates per scene, participants, seed (tools/safety_study.py)."""
 COLUMNS = ("contact", "kinect_min_distance_m", "tracking_excluded", "min_distance_m", "robot_duration_s",
            "idle_s", "protective_stop_s", "ssm_violations", "end_reason")
 """The episodes.csv columns the table reads."""
@@ -49,26 +46,13 @@ TOLERANCE = 1e-9
 def read_episodes(root: Path) -> tuple[pd.DataFrame, list[str], int]:
     """Every complete study's trials under ``root`` as one frame (scene, replicate, scheduler, participant
     and COLUMNS), the scenes in the index's order, and how many studies were left out as not complete."""
-    index_path = root / INDEX_FILE
-    if not index_path.exists():
-        raise ResultsError(f"{root}: no {INDEX_FILE} (expected a folder written by tools/safety_study.py --out DIR)")
-    try:
-        scenes = [str(s) for s in json.loads(index_path.read_text())["scenes"]]
-    except (OSError, ValueError, KeyError, TypeError):
-        raise ResultsError(f"{index_path}: unreadable (expected the JSON tools/safety_study.py writes)") from None
-    frames, left_out = [], 0
-    for scene in scenes:
-        for arm in ARMS.values():
-            parent = root / scene / arm.name
-            if not parent.is_dir():
-                continue
-            complete, not_complete = complete_studies(parent)
-            left_out += sum(not_complete.values())
-            for replicate, folder in complete:
-                episodes = load_results(folder, min_conditions=1).episodes  # an arm may run one scheduler
-                frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
-                frames.append(frame.assign(scene=scene, replicate=replicate, arm=arm.name,
-                                           scheduler=frame["condition"] + arm.suffix).drop(columns="condition"))
+    studies, scenes, left_out = evaluation_studies(root)
+    frames = []
+    for scene, arm_name, replicate, folder in studies:
+        episodes = load_results(folder, min_conditions=1).episodes  # an arm may run one scheduler
+        frame = episodes.reindex(columns=["participant", "condition", *COLUMNS])
+        frames.append(frame.assign(scene=scene, replicate=replicate, arm=arm_name,
+                                   scheduler=frame["condition"] + ARMS[arm_name].suffix).drop(columns="condition"))
     if not frames:
         raise ResultsError(f"{root}: no complete study yet (run tools/safety_study.py --out {root})")
     return pd.concat(frames, ignore_index=True), scenes, left_out
@@ -125,17 +109,7 @@ def safety_table(episodes: pd.DataFrame, scenes: Sequence[str] | None = None) ->
         idle_s=("idle_s", "mean"), protective_stop_s=("protective_stop_s", "mean"),
         ssm_violations=("ssm_violations", _sum_if_any),
         ssm_violation_trials=("ssm_violation_trials", _sum_if_any)).reset_index()
-    return _ordered(table, scenes)
-
-
-def _ordered(table: pd.DataFrame, scenes: Sequence[str] | None) -> pd.DataFrame:
-    order = [f"{c}{arm.suffix}" for arm in ARMS.values() for c in arm.conditions]
-    scene_order = list(scenes) if scenes is not None else list(dict.fromkeys(table["scene"]))
-    rank_scene = {s: i for i, s in enumerate(scene_order)}
-    rank = {s: i for i, s in enumerate(order)}
-    return (table.assign(_s=table["scene"].map(rank_scene).fillna(len(rank_scene)),
-                         _c=table["scheduler"].map(rank).fillna(len(rank)))
-            .sort_values(["_s", "_c", "scheduler"]).drop(columns=["_s", "_c"]).reset_index(drop=True))
+    return ordered(table, scenes)
 
 
 def studies_needed(scene: str) -> int:

@@ -24,23 +24,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from teaming.arguments import OneLineParser, integer, participant_index
+from teaming.arguments import OneLineParser, integer, participant_index, positive_float
 
 PROG = "python -m teaming.view"
 
 
 class UserError(Exception):
     """A mistake in the command line or its environment; ``str()`` is the one line to print."""
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
-    return value
 
 
 def _non_negative_float(text: str) -> float:
@@ -83,19 +73,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--condition", "-c", required=True, metavar="C",
                         help="scheduler to run, a registered name such as fixed, plan or policy")
     parser.add_argument("--seed", type=integer, metavar="S", help="study seed ([study] seed)")
-    parser.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
+    parser.add_argument("--speed", type=positive_float, default=1.0, metavar="X",
                         help="GUI: simulated seconds per wall-clock second (default 1, real time)")
     parser.add_argument("--hold-s", type=_non_negative_float, default=3.0, metavar="S",
                         help="GUI: keep the last state on screen this long after the trial (default 3)")
     parser.add_argument("--record", type=Path, metavar="PATH",
                         help="render headless to PATH instead of the GUI: .mp4 (ffmpeg), .gif (Pillow) "
                              "or .png (one still, the last frame); needs pip install \".[video]\"")
-    parser.add_argument("--fps", type=_positive_float, default=25.0, metavar="N",
+    parser.add_argument("--fps", type=positive_float, default=25.0, metavar="N",
                         help="frames per simulated second of the recording (default 25, at most the "
                              "control rate)")
     parser.add_argument("--width", type=_pixels, default=640, metavar="W", help="frame width (default 640)")
     parser.add_argument("--height", type=_pixels, default=480, metavar="H", help="frame height (default 480)")
-    parser.add_argument("--max-seconds", type=_positive_float, default=None, metavar="S",
+    parser.add_argument("--max-seconds", type=positive_float, default=None, metavar="S",
                         help="stop after S simulated seconds (default: the whole trial)")
     parser.add_argument("--camera", choices=sorted(CAMERA_PRESETS), default=DEFAULT_CAMERA,
                         help=f"camera preset (default {DEFAULT_CAMERA})")

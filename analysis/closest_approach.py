@@ -1,0 +1,184 @@
+"""Where the near misses happen: each trial's closest approach, read from its per-tick log.
+
+For every trial whose exact hand to end-effector distance (``min_distance_m``) came under a
+threshold (the paper's 8 cm by default), the state at the tick of its smallest ``distance_m``:
+the time, what the person was doing and for which box, the robot's goal box, the boxes tied and
+stamped, the hand's and the tool's speeds, and the monitor's state where ``[safety]`` ran. Then,
+per scheduler (and scene, for a safety evaluation), how many of those trials had the person
+waiting, waiting at the box the robot was working on, and the tool and the hand still.
+
+CLI: ``python -m analysis.closest_approach DIR [--under-m M] [--out OUT]``, where DIR is a study
+folder (``python -m teaming.run``), a replicates parent (``--replicates K``) or a safety evaluation
+(``tools/safety_study.py --out DIR``); writes ``closest_approach.csv`` (one row per trial) and
+``closest_approach.md`` (the summary) into OUT (default DIR). It needs the per-tick logs
+(``steps/``): the summaries ``python -m teaming.summaries`` keeps have none.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from analysis import cli
+from analysis.document import Heading, Paragraph, Table, to_markdown
+from analysis.load import ResultsError, load_results, read_manifest
+from analysis.replicates_folder import INDEX_FILE as REPLICATES_INDEX
+from analysis.replicates_folder import complete_studies
+from analysis.safety_folder import INDEX_FILE as EVALUATION_INDEX
+from analysis.safety_folder import evaluation_studies, ordered
+from analysis.steps import metrics_config, read_steps, steps_path
+from teaming import paper
+from teaming.arguments import OneLineParser, positive_float
+from teaming.study.scenes import ARMS
+
+PROG = "python -m analysis.closest_approach"
+
+TICK_COLUMNS: tuple[str, ...] = ("t_s", "distance_m", "human_activity", "human_goal_box", "robot_goal_box",
+                                 "n_tied", "n_stamped", "hand_speed_mps", "tool_speed_mps", "ssm_state")
+"""The per-tick log columns reported at the closest tick (``tool_speed_mps``, ``ssm_state``: where logged)."""
+
+WAITING = "wait"
+"""``human_activity`` of a person waiting for a box the robot holds (teaming.human.participant)."""
+
+
+def closest_tick(log: pd.DataFrame, robot_still_mps: float) -> dict[str, Any]:
+    """The state at the first tick of smallest ``distance_m`` of one trial's per-tick ``log``.
+
+    TICK_COLUMNS (NaN where the log has no such column), then ``waiting_at_robot_box`` (the person
+    waiting for the box that is the robot's goal) and ``tool_still`` (the tool slower than
+    ``robot_still_mps``, the ``[metrics] robot_idle_speed_mps`` of the study)."""
+    row = log.loc[log["distance_m"].idxmin()]
+    state = {name: row[name] if name in log.columns else math.nan for name in TICK_COLUMNS}
+    robot_box, human_box = state["robot_goal_box"], state["human_goal_box"]
+    state["waiting_at_robot_box"] = bool(state["human_activity"] == WAITING and pd.notna(robot_box)
+                                         and pd.notna(human_box) and float(robot_box) == float(human_box))
+    state["tool_still"] = bool(pd.notna(state["tool_speed_mps"]) and state["tool_speed_mps"] < robot_still_mps)
+    return state
+
+
+def study_closest_approaches(folder: Path, under_m: float, suffix: str = "") -> tuple[list[dict[str, Any]], int]:
+    """One row per trial of the study at ``folder`` with ``min_distance_m`` < ``under_m`` (participant,
+    scheduler: the condition plus ``suffix``, min_distance_m, contact, then :func:`closest_tick`), and how
+    many such trials have no per-tick log."""
+    episodes = load_results(folder, min_conditions=1).episodes
+    near = episodes[pd.to_numeric(episodes["min_distance_m"]) < under_m]
+    if near.empty:
+        return [], 0
+    robot_still_mps = metrics_config(read_manifest(folder)).robot_idle_speed_mps
+    rows, missing = [], 0
+    for trial in near.itertuples(index=False):
+        try:
+            path = steps_path(folder, int(trial.participant), str(trial.condition))
+        except ResultsError:
+            missing += 1
+            continue
+        rows.append({"participant": int(trial.participant), "scheduler": f"{trial.condition}{suffix}",
+                     "min_distance_m": float(trial.min_distance_m), "contact": bool(getattr(trial, "contact", False)),
+                     **closest_tick(read_steps(path), robot_still_mps)})
+    return rows, missing
+
+
+def _studies(root: Path) -> list[tuple[dict[str, Any], Path, str]]:
+    """(keys, folder, scheduler suffix) of each complete study DIR names: an evaluation, a parent or one study."""
+    if (root / EVALUATION_INDEX).exists():
+        studies, _, _ = evaluation_studies(root)
+        return [({"scene": scene, "replicate": replicate}, folder, ARMS[arm].suffix)
+                for scene, arm, replicate, folder in studies]
+    if (root / REPLICATES_INDEX).exists():
+        complete, _ = complete_studies(root)
+        return [({"replicate": replicate}, folder, "") for replicate, folder in complete]
+    if (root / "episodes.csv").exists() or (root / "episodes.parquet").exists():
+        return [({}, root, "")]
+    raise ResultsError(f"{root}: not a study folder, a replicates parent or a safety evaluation (expected "
+                       f"episodes.csv, {REPLICATES_INDEX} or {EVALUATION_INDEX})")
+
+
+def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
+                       progress: bool = True) -> tuple[pd.DataFrame, int]:
+    """Every near-miss trial under ``root`` (see :func:`study_closest_approaches`, with the scene and
+    replicate where DIR has them) and how many near-miss trials had no per-tick log."""
+    from tqdm import tqdm
+
+    studies = _studies(root)
+    if not studies:
+        raise ResultsError(f"{root}: no complete study yet")
+    if not any((folder / "steps").is_dir() for _, folder, _ in studies):
+        raise ResultsError(f"{root}: no per-tick logs (steps/) in its {len(studies)} complete stud"
+                           f"{'y' if len(studies) == 1 else 'ies'}; kept summaries have none, so read the "
+                           "studies' own results folders")
+    rows, missing = [], 0
+    for keys, folder, suffix in tqdm(studies, desc="studies", unit="study", disable=not progress or len(studies) < 2):
+        found, lost = study_closest_approaches(folder, under_m, suffix)
+        rows.extend({**keys, **row} for row in found)
+        missing += lost
+    columns = ["scene", "replicate", "participant", "scheduler", "min_distance_m", "contact", *TICK_COLUMNS,
+               "waiting_at_robot_box", "tool_still"]
+    frame = pd.DataFrame(rows).reindex(columns=[c for c in columns if c in {k for r in rows for k in r}] or columns)
+    return frame, missing
+
+
+def summary(frame: pd.DataFrame, hand_still_mps: float) -> pd.DataFrame:
+    """Per scheduler (and scene): near-miss trials, contacts, the person waiting, waiting at the robot's
+    box, the tool still, the hand still (slower than ``hand_still_mps``), and the median time of the tick."""
+    keys = [k for k in ("scene", "scheduler") if k in frame.columns]
+    if frame.empty:
+        return pd.DataFrame(columns=[*keys, "trials"])
+    table = (frame.assign(waiting=frame["human_activity"] == WAITING,
+                          hand_still=pd.to_numeric(frame["hand_speed_mps"]) < hand_still_mps)
+             .groupby(keys, sort=False)
+             .agg(trials=("min_distance_m", "size"), contact=("contact", "sum"), waiting=("waiting", "sum"),
+                  waiting_at_robot_box=("waiting_at_robot_box", "sum"), tool_still=("tool_still", "sum"),
+                  hand_still=("hand_still", "sum"), median_t_s=("t_s", "median"),
+                  median_distance_cm=("distance_m", lambda d: 100 * d.median()))
+             .reset_index())
+    return ordered(table)
+
+
+def write_closest_approaches(root: Path, out: Path, under_m: float, progress: bool = True) -> str:
+    """Read ``root``, write ``closest_approach.csv`` and ``.md`` into ``out``; the line to print."""
+    frame, missing = closest_approaches(root, under_m, progress)
+    hand_still_mps = metrics_config(read_manifest(_studies(root)[0][1])).idle_speed_mps
+    table = summary(frame, hand_still_mps)
+    out.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(out / "closest_approach.csv", index=False)
+    lost = f" {missing} near-miss trial(s) without a per-tick log left out." if missing else ""
+    shown = table.round({"median_t_s": 1, "median_distance_cm": 1})
+    blocks = [
+        Heading("Where the near misses happen", 1),
+        Paragraph(f"From {root}: every trial whose exact distance (min_distance_m) came under {under_m:g} m, read "
+                  f"at the tick of its closest approach.{lost} waiting: the person waiting for a box; "
+                  "waiting_at_robot_box: for the robot's goal box; tool_still: the tool slower than "
+                  "[metrics] robot_idle_speed_mps; hand_still: the hand slower than [metrics] idle_speed_mps "
+                  f"({hand_still_mps:g} m/s). One row per trial in closest_approach.csv."),
+        Table(shown, "near-miss trials at their closest tick"),
+    ]
+    (out / "closest_approach.md").write_text(to_markdown(blocks))
+    return (f"wrote closest_approach.csv and closest_approach.md in {out} ({len(frame)} trial(s) under "
+            f"{under_m:g} m" + (f", {missing} without a per-tick log" if missing else "") + ")")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m analysis.closest_approach DIR [--under-m M] [--out OUT]``; the exit status (2: a mistake)."""
+    parser = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0])
+    parser.add_argument("root", metavar="DIR", type=Path,
+                        help="a study folder, a replicates parent or a safety evaluation folder")
+    parser.add_argument("--under-m", type=positive_float, default=paper.COLLISION_THRESHOLD_M, metavar="M",
+                        help="the near-miss threshold on the exact distance, m (default %(default)s, the paper's)")
+    parser.add_argument("--out", type=Path, default=None, help="where to write the files (default: DIR)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    lines: list[str] = []
+    status = cli.run(parser.prog, lambda: lines.append(
+        write_closest_approaches(args.root, args.out or args.root, args.under_m, not args.no_progress)))
+    if lines:
+        print(lines[0])
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

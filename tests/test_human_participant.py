@@ -504,3 +504,21 @@ def test_the_person_keeps_clear_of_every_point_of_the_robot_hand_not_just_its_ti
         return np.linalg.norm(points[crossing][:, None, :] - hand[None], axis=2).min()
 
     assert run(True) > run(False) + 0.01
+
+
+@pytest.mark.parametrize("clearance_m", [0.12, 0.22])
+@pytest.mark.parametrize("box", [0, 3])
+def test_reaches_to_boxes_beside_a_parked_tool_keep_a_human_speed(clearance_m, box):
+    """Eight boxes touching (0.16 m apart): a box beside the robot's is nearer its hand than the
+    clearance, which no bend of a reach ending there can give. Asking for it anyway bent every look's
+    re-plan by the most it may, the hand's speed carried into the next, until the hand flew out past
+    the person and back at up to 20 m/s. Bent only as far as the ends allow, reaches keep the speeds
+    of table-top reaches and stay over the table."""
+    row = np.array([[0.90, -0.56 + 0.16 * k, 0.815] for k in range(8)])
+    top = row[box]
+    robot = piecewise_linear([0.0, 120.0, 120.5], [top, top, HOME])
+    log = run_solo(person(0, boxes=row, reach_clearance_m=clearance_m, **CALM), robot, duration_s=120.0)
+    speeds = np.linalg.norm(np.diff(log.hand_position, axis=0), axis=1) / DT_S
+    assert log.tie_count.tolist() == [int(k != box) for k in range(8)]  # each box but the robot's, once
+    assert speeds.max() < 2.0  # FACTS.md: peak speeds of table-top reaches 0.5-1.3 m/s
+    assert log.hand_position[:, 0].max() < REST[0] + 0.1 and np.abs(log.hand_position[:, 1]).max() < 0.8

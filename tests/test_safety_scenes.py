@@ -37,6 +37,7 @@ def test_every_scene_and_arm_loads_with_its_overrides(name: str, arm: str) -> No
                 assert getattr(config.section(section), key) == value, (section, key)
     assert config.safety.mode == ("off" if arm == "off" else "ssm")
     assert config.policy_fast.distance_restriction is (arm == "safe")
+    assert config.policy_fast.evade_within_m == (0.25 if arm == "safe" else 0.0)  # the comparisons never evade
 
 
 def test_every_arm_of_a_scene_shares_the_seed_and_the_participants() -> None:

@@ -59,18 +59,29 @@ class ReachRouter:
         """The robot hand points ``points`` (m, 3) m the person sees this tick."""
         self.points = points
 
+    def _needed_m(self, end: NDArray) -> NDArray:
+        """(m,) m: the centre distance a path ending at ``end`` keeps from each robot hand point:
+        ``clearance_m`` (plus the gap offset), or the end's own distance from a point nearer it. A
+        path whose end stays cannot pass a point farther than its end is from it. Asking that made
+        every look bend a reach to a box beside the robot's hand by the most it may, the hand's own
+        speed carried into the next bend, until the hand flew out past the person and back at up to
+        20 m/s (the safety evaluation's 8 touching boxes: docs/calibration.md). The start needs no
+        such cap: a hand leaving a point near it gains distance as it goes, so its bends shrink."""
+        return np.minimum(self.clearance_m + self.offset_m, np.sqrt(((self.points - end) ** 2).sum(axis=1)))
+
     def route(self, path: ReachPath, t_s: float) -> ReachPath:
         """``path`` bent (its bow enlarged) to pass ``clearance_m`` from every robot hand point
-        seen now; the end points stay, so a hand at the target is not avoided here."""
+        seen now, or as far as its end is from a point nearer it (:meth:`_needed_m`); the end
+        points stay, so a hand at the target is not avoided here."""
         if not len(self.points) or self.clearance_m <= 0:
             return path
-        clearance = self.clearance_m
         taus = np.linspace(0.05, 0.95, 19)
+        needed = self._needed_m(path.end)
         for _ in range(4):
             points = np.array([path.position(t_s + tau * path.duration_s) for tau in taus])
             offsets, distances = _offsets_and_distances(points, self.points)
-            i, j = np.unravel_index(np.argmin(distances), distances.shape)
-            shortfall = clearance + self.offset_m - distances[i, j]
+            i, j = np.unravel_index(np.argmax(needed - distances), distances.shape)
+            shortfall = needed[j] - distances[i, j]
             if shortfall <= 1e-4:
                 return path
             away = offsets[i, j] / distances[i, j] if distances[i, j] > 1e-6 else TOWARD_PERSON
@@ -117,8 +128,8 @@ class ReachRouter:
         if remaining_s < REACH_REPLAN_MIN_S or not len(self.points) or self.clearance_m <= 0:
             return path
         ahead = np.array([path.position(t_s + tau * remaining_s) for tau in np.linspace(0.1, 1.0, 10)])
-        needed_m = self.clearance_m + self.offset_m - REACH_REPLAN_TOLERANCE_M
-        if _offsets_and_distances(ahead, self.points)[1].min() >= needed_m:
+        needed_m = self._needed_m(path.end) - REACH_REPLAN_TOLERANCE_M
+        if (_offsets_and_distances(ahead, self.points)[1] >= needed_m).all():
             return path
         start, velocity, acceleration = path.state(t_s)
         return self.route(ReachPath(t_s, start, velocity, acceleration, path.end, remaining_s), t_s)

@@ -128,6 +128,8 @@ class PolicyScheduler(Scheduler):
         self._clear_since_s = np.full(task.n_boxes, -math.inf)  # since when each box has been clear
         self._last_velocity_mps = _ZERO  # the last command's tool velocity (read by the watchdog)
         self._unmoved_since_s: float | None = None
+        self._evading = False
+        self.evasions: list[float] = []  # when the robot began to leave a close hand (policy_fast's evade_within_m)
         self.stuck_retreats: list[float] = []  # when the watchdog sent a pinned arm home
         self.started_stamps: list[tuple[float, int]] = []
         self.aborted_stamps: list[tuple[float, int]] = []
@@ -209,6 +211,21 @@ class PolicyScheduler(Scheduler):
         t, tool = obs.t_s, obs.robot.tool_position
         stamped = obs.task.stamped
         tol = self.motion.arrival_tolerance_m
+        evasion = self._evasion(obs)
+        if evasion is not None:  # give up the course and leave the hand (policy_fast's evade_within_m)
+            if not self._evading:
+                self.evasions.append(t)
+                if self._descending and not stamped[self._stamp_box]:
+                    self.aborted_stamps.append((t, self._stamp_box))
+            self._follower, self._stamp_box, self._descending = None, None, False
+            self._going_home = self._aborting = False
+            self._evading, self._unmoved_since_s = True, None
+            return RobotCommand(evasion, None, belief)
+        if self._evading:  # the hand is far enough: home, as after a stamp, or on with the teaming action
+            self._evading = False
+            if self.config.return_home_between_stamps:
+                self._go_home(t, tool)
+                return RobotCommand(self._follower.command(t, tool), None, belief)
         if self._pinned(obs):  # give up the course (a primitive or the teaming action) and go home
             self.stuck_retreats.append(t)
             self._stamp_box, self._descending, self._aborting, self._unmoved_since_s = None, False, False, None
@@ -254,6 +271,11 @@ class PolicyScheduler(Scheduler):
                                 max_speed_mps=self.config.max_speed_mps)
         velocity, goal = _action_and_goal(result)
         return RobotCommand(self.shape_velocity(obs, result, velocity), goal, belief)
+
+    def _evasion(self, obs: Observation) -> NDArray[np.float64] | None:
+        """The tool velocity that leaves a hand too close, or None to go on (the paper's policy never
+        evades: None)."""
+        return None
 
     def should_abort(self, obs: Observation, box: int) -> bool:
         """Abandon the descent onto ``box``: the person is likely working on it (or, with the

@@ -17,7 +17,9 @@ restriction set, re-planned every tick) and changes how it moves:
   the part of the motion that closes in on the hand falls linearly from
   ``slow_within_m`` to zero at ``stop_within_m`` (passing by and moving away
   stay free, so the robot never freezes in the person's way), and a descent is
-  abandoned when the hand comes within ``stop_within_m``.
+  abandoned when the hand comes within ``stop_within_m``;
+- with ``evade_within_m`` (off by default), a hand that close makes it give up its
+  course and leave it, straight away, until the hand is farther by ``EVADE_RELEASE_M``.
 Because it departs from the paper's method it has its own name.
 """
 
@@ -38,6 +40,9 @@ from teaming.schema import Range, check_fields, param
 
 
 _LENGTH = Range(0, math.inf, "m", "a length", open_low=True)
+EVADE_RELEASE_M = 0.05
+"""An evasion ends once the hand is this much farther than ``evade_within_m``, so a hand at the edge
+does not switch the robot between leaving and its course every tick [prior]."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +76,16 @@ class FastPolicyConfig:
     across a row at the stamp's height, holding the hand's heading, can wind the wrist onto J6 and
     J7's limits, from where the arm no longer comes down onto the boxes at the row's ends; near
     home the heading is free and the posture comes back (docs/calibration.md)."""
+
+    evade_within_m: float = param(0.0, Range(0, 10.0, "m", "a length"))
+    """Leave a tracked hand closer than this to the tool (centre to centre), at ``max_speed_mps``
+    straight away from it (never downward), giving up the stamp or the move under way; ``0``: never.
+    The monitor lets motion straight away from the hand through even in a protective stop, so the
+    robot opens the gap a person waiting at, or tying beside, the robot's box closes. It stops once
+    the hand is ``EVADE_RELEASE_M`` farther, then goes home as after a stamp if it goes home
+    between stamps [prior; the safety evaluation's fast safe scheduler: 0.25 m, about
+    ``restriction_clearance_m`` plus ``hand_uncertainty_m``, the radius in which the restriction
+    forbids a box; docs/calibration.md]."""
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -106,6 +121,25 @@ class FastPolicyScheduler(PolicyScheduler):
         if hand.state == "lost":
             return 0.0  # a lost hand could be anywhere: be as careful as if it were close
         return float(np.linalg.norm(np.asarray(hand.position) - obs.robot.tool_position))
+
+    def _evasion(self, obs: Observation) -> NDArray[np.float64] | None:
+        """Straight away from a tracked hand within ``evade_within_m`` (upward where away points down)
+        at ``max_speed_mps``, until it is ``EVADE_RELEASE_M`` farther; None otherwise (a lost hand has
+        no direction: the monitor stops the robot)."""
+        f = self.fast
+        hand = obs.tracked_hand
+        if f.evade_within_m <= 0.0 or hand.state == "lost":
+            return None
+        away = obs.robot.tool_position - np.asarray(hand.position, dtype=float)
+        distance = math.sqrt(away.dot(away))
+        if distance >= f.evade_within_m + (EVADE_RELEASE_M if self._evading else 0.0):
+            return None
+        away = away / distance if distance > 0.0 else np.array([0.0, 0.0, 1.0])
+        if away[2] < 0.0:  # never down into the boxes and the table: only the horizontal part, and up
+            away = np.array([away[0], away[1], 0.0])
+            norm = math.sqrt(away.dot(away))
+            away = away / norm if norm > 0.0 else np.array([0.0, 0.0, 1.0])
+        return f.max_speed_mps * away
 
     def should_abort(self, obs: Observation, box: int) -> bool:
         """Abandon the descent if the person is likely on the box or their hand is close."""

@@ -48,11 +48,14 @@ ARMS: Mapping[str, Arm] = MappingProxyType({
     # same participants). The paper's policy runs under the monitor as it is; the fast safe scheduler
     # of issue 20 is policy_fast under the monitor with its restriction by distance and the paper's
     # return home between stamps (docs/calibration.md: straight on, the wrist wound on the row's ends),
-    # an arm of its own so that its many replicates do not need as many of the comparisons.
+    # an arm of its own so that its many replicates do not need as many of the comparisons. It leaves
+    # a hand that comes within 0.25 m of its tool, straight away from it, which the monitor lets
+    # through (docs/calibration.md: the fourth run's contacts were hands closing on a robot held still).
     "ssm": Arm("ssm", ("policy",), {"safety": {"mode": "ssm"}}, "+ssm"),
     "safe": Arm("safe", ("policy_fast",),
                 {"safety": {"mode": "ssm"},
-                 "policy_fast": {"distance_restriction": True, "return_home_between_stamps": True}},
+                 "policy_fast": {"distance_restriction": True, "return_home_between_stamps": True,
+                                 "evade_within_m": 0.25}},
                 "+ssm", goal=True),
 })
 """The study arms every scene runs, by name."""

@@ -52,7 +52,10 @@ def closest_tick(log: pd.DataFrame, robot_still_mps: float) -> dict[str, Any]:
     TICK_COLUMNS (NaN where the log has no such column), then ``waiting_at_robot_box`` (the person
     waiting for the box that is the robot's goal) and ``tool_still`` (the tool slower than
     ``robot_still_mps``, the ``[metrics] robot_idle_speed_mps`` of the study)."""
-    row = log.loc[log["distance_m"].idxmin()]
+    distance_m = pd.to_numeric(log["distance_m"], errors="coerce")
+    if distance_m.isna().all():
+        raise ResultsError("the per-tick log has no distance_m value")
+    row = log.loc[distance_m.idxmin()]
     state = {name: row[name] if name in log.columns else math.nan for name in TICK_COLUMNS}
     robot_box, human_box = state["robot_goal_box"], state["human_goal_box"]
     state["waiting_at_robot_box"] = bool(state["human_activity"] == WAITING and pd.notna(robot_box)
@@ -66,7 +69,10 @@ def study_closest_approaches(folder: Path, under_m: float, suffix: str = "") -> 
     scheduler: the condition plus ``suffix``, min_distance_m, contact, then :func:`closest_tick`), and how
     many such trials have no per-tick log."""
     episodes = load_results(folder, min_conditions=1).episodes
-    near = episodes[pd.to_numeric(episodes["min_distance_m"]) < under_m]
+    if "min_distance_m" not in episodes.columns:
+        raise ResultsError(f"{folder}: episodes has no min_distance_m column (expected the columns python -m "
+                           "teaming.run writes)")
+    near = episodes[pd.to_numeric(episodes["min_distance_m"], errors="coerce") < under_m]
     if near.empty:
         return [], 0
     robot_still_mps = metrics_config(read_manifest(folder)).robot_idle_speed_mps
@@ -77,9 +83,14 @@ def study_closest_approaches(folder: Path, under_m: float, suffix: str = "") -> 
         except ResultsError:
             missing += 1
             continue
+        log = read_steps(path)  # its own errors name the file
+        try:
+            state = closest_tick(log, robot_still_mps)
+        except ResultsError as error:
+            raise ResultsError(f"{path}: {error}") from None
         rows.append({"participant": int(trial.participant), "scheduler": f"{trial.condition}{suffix}",
                      "min_distance_m": float(trial.min_distance_m), "contact": bool(getattr(trial, "contact", False)),
-                     **closest_tick(read_steps(path), robot_still_mps)})
+                     **state})
     return rows, missing
 
 

@@ -115,6 +115,13 @@ def test_an_evaluation_names_scene_replicate_and_arm(tmp_path: Path) -> None:
     assert summary(frame, 0.03)["scheduler"].tolist() == ["fixed", "policy_fast+ssm"]
 
 
+def test_a_study_without_near_misses_writes_empty_files(tmp_path: Path, capsys) -> None:
+    folder = _study(tmp_path / "study", {"0-policy": (0.30, log_of([0.3, 0.3]))})
+    assert main([str(folder), "--no-progress"]) == 0
+    assert "0 trial(s) under 0.08 m" in capsys.readouterr().out
+    assert pd.read_csv(folder / "closest_approach.csv").empty
+
+
 def test_the_cli_writes_both_files(tmp_path: Path, capsys) -> None:
     folder = _study(tmp_path / "study", {"0-policy": (0.05, log_of([0.3, 0.05]))})
     assert main([str(folder), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
@@ -128,8 +135,20 @@ def _run(*args: object) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300, cwd=REPO)
 
 
+def _no_distances(p: Path) -> Path:
+    return _study(p / "blank", {"0-policy": (0.05, log_of([0.3, 0.05]).assign(distance_m=math.nan))})
+
+
+def _no_min_distance(p: Path) -> Path:
+    folder = _study(p / "old", {"0-policy": (0.05, log_of([0.3, 0.05]))})
+    pd.read_csv(folder / "episodes.csv").drop(columns="min_distance_m").to_csv(folder / "episodes.csv", index=False)
+    return folder
+
+
 @pytest.mark.parametrize(("make", "args", "words"), [
     (lambda p: p, [], "not a study folder"),
+    (_no_distances, [], "no distance_m value"),
+    (_no_min_distance, [], "no min_distance_m column"),
     (lambda p: _study(p / "kept", {"0-policy": (0.05, None)}), [], "no per-tick logs"),
     (lambda p: p, ["--under-m", "-1"], "expected a number > 0"),
 ])

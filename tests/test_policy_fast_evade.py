@@ -40,8 +40,32 @@ def test_a_hand_above_the_tool_sends_it_sideways_not_down() -> None:
     hand = robot.tool + [0.1, 0.0, 0.1]  # above and on the person's side: away points down
     v = s.act(observation(0.02, robot, Hand(hand))).tool_velocity_mps
     assert v[2] == 0.0 and v[0] < 0.0 and np.linalg.norm(v) == pytest.approx(s.fast.max_speed_mps)
-    straight_over = s.act(observation(0.04, robot, Hand(robot.tool + [0.0, 0.0, 0.1]))).tool_velocity_mps
-    assert np.linalg.norm(straight_over) == pytest.approx(s.fast.max_speed_mps) and straight_over[2] > 0
+
+
+@pytest.mark.parametrize("over", [[0.0, 0.0, 0.1], [0.03, -0.02, 0.12], [0.0, 0.0, 0.0]])
+def test_a_hand_right_over_the_tool_sends_it_home_level_never_up_into_it(over) -> None:
+    """Within the hand's uncertainty of straight over the tool the horizontal part of "away" is the
+    tracker's noise: the tool goes toward home, level, not up into the hand (which would close on it
+    at nearly full speed), at most a few mm/s toward it where the hand is off the vertical."""
+    s, robot = scheduler(), at(KinematicRobot(), TOPS[2] + [0, 0, 0.02])
+    hand = robot.tool + over
+    v = s.act(observation(0.02, robot, Hand(hand))).tool_velocity_mps
+    assert v[2] == 0.0 and np.linalg.norm(v) == pytest.approx(s.fast.max_speed_mps)
+    toward = hand - robot.tool
+    if np.linalg.norm(toward) > 0:
+        assert v @ toward / np.linalg.norm(toward) < 0.02 * s.fast.max_speed_mps
+    homeward = (HOME - robot.tool)[:2]
+    assert v[:2] == pytest.approx(s.fast.max_speed_mps * homeward / np.linalg.norm(homeward))
+
+
+def test_a_hand_lost_while_evading_holds_the_robot_still_until_it_is_seen_again() -> None:
+    s, robot = scheduler(), at(KinematicRobot(), TOPS[1] + [0, 0, 0.15])
+    near = robot.tool + [0.2, 0.0, 0.0]
+    s.act(observation(0.02, robot, Hand(near)))
+    lost = s.act(observation(0.04, robot, Hand(near, state="lost"))).tool_velocity_mps
+    assert np.all(lost == 0.0) and s._evading and len(s.evasions) == 1
+    again = s.act(observation(0.06, robot, Hand(near))).tool_velocity_mps
+    assert again[0] < 0 and len(s.evasions) == 1  # the same evasion goes on
 
 
 @pytest.mark.parametrize("hand", [Hand(TOPS[1] + [0, 0, 0.25], state="lost"), Hand(FAR_HAND)])
@@ -92,9 +116,12 @@ def test_it_leaves_until_the_release_margin_then_goes_home() -> None:
 def test_without_going_home_between_stamps_it_takes_up_the_teaming_action() -> None:
     s, robot = scheduler(home_between=False), at(KinematicRobot(), TOPS[1] + [0, 0, 0.15])
     hand = Hand(robot.tool + [0.2, 0.0, 0.0])
+    evading_ticks = 0
     for i in range(1, 60):
         robot.apply(s.act(observation(i * DT, robot, hand)).tool_velocity_mps)
         if not s._evading:
             break
+        evading_ticks += 1
+    assert s.evasions == [pytest.approx(DT)] and evading_ticks > 1  # it did evade, for a while
     s.act(observation(61 * DT, robot, hand))
-    assert not s._going_home
+    assert not s._going_home and not s._evading

@@ -61,26 +61,31 @@ class ReachRouter:
 
     def _needed_m(self, end: NDArray) -> NDArray:
         """(m,) m: the centre distance a path ending at ``end`` keeps from each robot hand point:
-        ``clearance_m`` (plus the gap offset), or the end's own distance from a point nearer it. A
-        path whose end stays cannot pass a point farther than its end is from it. Asking that made
-        every look bend a reach to a box beside the robot's hand by the most it may, the hand's own
-        speed carried into the next bend, until the hand flew out past the person and back at up to
-        20 m/s (the safety evaluation's 8 touching boxes: docs/calibration.md). The start needs no
-        such cap: a hand leaving a point near it gains distance as it goes, so its bends shrink."""
+        ``clearance_m`` (plus the gap offset), or, for a point nearer ``end`` than that, the end's own
+        distance from it, along the whole path: a path whose end stays cannot keep more than that to
+        its end. Asking the full clearance there made every look bend a reach to a box beside the
+        robot's hand by the most it may, the hand's speed carried into the next bend, until the hand
+        flew out past the person and back at up to 20 m/s (the safety evaluation's 8 touching boxes:
+        docs/calibration.md); easing the cap only near the end (the end's distance plus the way still
+        to go) still asked more than a bounded bend gives, and the hand still flew (to 3.3 m/s in the
+        test). The start needs no cap: a hand leaving a point near it gains distance as it goes."""
         return np.minimum(self.clearance_m + self.offset_m, np.sqrt(((self.points - end) ** 2).sum(axis=1)))
 
     def route(self, path: ReachPath, t_s: float) -> ReachPath:
         """``path`` bent (its bow enlarged) to pass ``clearance_m`` from every robot hand point
-        seen now, or as far as its end is from a point nearer it (:meth:`_needed_m`); the end
-        points stay, so a hand at the target is not avoided here."""
+        seen now, or as far as its fixed end allows from a point nearer the end (:meth:`_needed_m`);
+        the end points stay, so a hand at the target is not avoided here."""
         if not len(self.points) or self.clearance_m <= 0:
             return path
         taus = np.linspace(0.05, 0.95, 19)
+        full_m = self.clearance_m + self.offset_m
         needed = self._needed_m(path.end)
         for _ in range(4):
             points = np.array([path.position(t_s + tau * path.duration_s) for tau in taus])
             offsets, distances = _offsets_and_distances(points, self.points)
-            i, j = np.unravel_index(np.argmax(needed - distances), distances.shape)
+            # the pair short by most; where nothing is capped (needed = full_m, the difference exactly
+            # 0.0) this is the nearest pair itself, as before the cap
+            i, j = np.unravel_index(np.argmin(distances + (full_m - needed)[None, :]), distances.shape)
             shortfall = needed[j] - distances[i, j]
             if shortfall <= 1e-4:
                 return path

@@ -40,6 +40,9 @@ from teaming.schema import Range, check_fields, param
 
 
 _LENGTH = Range(0, math.inf, "m", "a length", open_low=True)
+_ZERO_VELOCITY = np.zeros(3)
+_LEVEL_HOMEWARD = np.array([-1.0, 0.0, 0.0])
+"""Away from the person (who sits at +x), level: an evasion's direction when nothing else gives one."""
 EVADE_RELEASE_M = 0.05
 """An evasion ends once the hand is this much farther than ``evade_within_m``, so a hand at the edge
 does not switch the robot between leaving and its course every tick [prior]."""
@@ -79,7 +82,8 @@ class FastPolicyConfig:
 
     evade_within_m: float = param(0.0, Range(0, 10.0, "m", "a length"))
     """Leave a tracked hand closer than this to the tool (centre to centre), at ``max_speed_mps``
-    straight away from it (never downward), giving up the stamp or the move under way; ``0``: never.
+    straight away from it (never downward; toward home, level, from a hand over the tool), giving up
+    the stamp or the move under way; ``0``: never.
     The monitor lets motion straight away from the hand through even in a protective stop, so the
     robot opens the gap a person waiting at, or tying beside, the robot's box closes. It stops once
     the hand is ``EVADE_RELEASE_M`` farther, then goes home as after a stamp if it goes home
@@ -123,22 +127,30 @@ class FastPolicyScheduler(PolicyScheduler):
         return float(np.linalg.norm(np.asarray(hand.position) - obs.robot.tool_position))
 
     def _evasion(self, obs: Observation) -> NDArray[np.float64] | None:
-        """Straight away from a tracked hand within ``evade_within_m`` (upward where away points down)
-        at ``max_speed_mps``, until it is ``EVADE_RELEASE_M`` farther; None otherwise (a lost hand has
-        no direction: the monitor stops the robot)."""
+        """Straight away from a tracked hand within ``evade_within_m`` at ``max_speed_mps``, until it
+        is ``EVADE_RELEASE_M`` farther; None otherwise. Where away points down (into the boxes and the
+        table) only its horizontal part, and where the hand is over the tool within its uncertainty
+        (``hand_uncertainty_m``: that part is then the tracker's noise) toward home, level. A hand
+        lost during an evasion gives no direction: the robot holds still, still evading, until it
+        is seen again (the monitor stops it too)."""
         f = self.fast
         hand = obs.tracked_hand
-        if f.evade_within_m <= 0.0 or hand.state == "lost":
+        if f.evade_within_m <= 0.0:
             return None
-        away = obs.robot.tool_position - np.asarray(hand.position, dtype=float)
+        if hand.state == "lost":
+            return _ZERO_VELOCITY.copy() if self._evading else None
+        tool = obs.robot.tool_position
+        away = tool - np.asarray(hand.position, dtype=float)
         distance = math.sqrt(away.dot(away))
         if distance >= f.evade_within_m + (EVADE_RELEASE_M if self._evading else 0.0):
             return None
-        away = away / distance if distance > 0.0 else np.array([0.0, 0.0, 1.0])
-        if away[2] < 0.0:  # never down into the boxes and the table: only the horizontal part, and up
+        if away[2] < 0.0 or distance == 0.0:  # level, never down
             away = np.array([away[0], away[1], 0.0])
-            norm = math.sqrt(away.dot(away))
-            away = away / norm if norm > 0.0 else np.array([0.0, 0.0, 1.0])
+            if math.sqrt(away.dot(away)) < f.hand_uncertainty_m:
+                home = self.task.home_tool_position
+                away = np.array([home[0] - tool[0], home[1] - tool[1], 0.0])
+        norm = math.sqrt(away.dot(away))
+        away = away / norm if norm > 0.0 else _LEVEL_HOMEWARD
         return f.max_speed_mps * away
 
     def should_abort(self, obs: Observation, box: int) -> bool:

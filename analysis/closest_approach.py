@@ -113,9 +113,13 @@ def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
                        progress: bool = True) -> tuple[pd.DataFrame, int]:
     """Every near-miss trial under ``root`` (see :func:`study_closest_approaches`, with the scene and
     replicate where DIR has them) and how many near-miss trials had no per-tick log."""
+    return _closest_approaches(root, _studies(root), under_m, progress)
+
+
+def _closest_approaches(root: Path, studies: list[tuple[dict[str, Any], Path, str]], under_m: float,
+                        progress: bool) -> tuple[pd.DataFrame, int]:
     from tqdm import tqdm
 
-    studies = _studies(root)
     if not studies:
         raise ResultsError(f"{root}: no complete study yet")
     if not any((folder / "steps").is_dir() for _, folder, _ in studies):
@@ -129,7 +133,8 @@ def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
         missing += lost
     columns = ["scene", "replicate", "participant", "scheduler", "min_distance_m", "contact", *TICK_COLUMNS,
                "waiting_at_robot_box", "tool_still"]
-    frame = pd.DataFrame(rows).reindex(columns=[c for c in columns if c in {k for r in rows for k in r}] or columns)
+    present = {key for row in rows for key in row}
+    frame = pd.DataFrame(rows).reindex(columns=[c for c in columns if c in present] or columns)
     return frame, missing
 
 
@@ -152,8 +157,9 @@ def summary(frame: pd.DataFrame, hand_still_mps: float) -> pd.DataFrame:
 
 def write_closest_approaches(root: Path, out: Path, under_m: float, progress: bool = True) -> str:
     """Read ``root``, write ``closest_approach.csv`` and ``.md`` into ``out``; the line to print."""
-    frame, missing = closest_approaches(root, under_m, progress)
-    hand_still_mps = metrics_config(read_manifest(_studies(root)[0][1])).idle_speed_mps
+    studies = _studies(root)
+    frame, missing = _closest_approaches(root, studies, under_m, progress)
+    hand_still_mps = metrics_config(read_manifest(studies[0][1])).idle_speed_mps
     table = summary(frame, hand_still_mps)
     out.mkdir(parents=True, exist_ok=True)
     frame.to_csv(out / "closest_approach.csv", index=False)

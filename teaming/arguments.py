@@ -23,14 +23,26 @@ def positive_integer(text: str) -> int:
     return value
 
 
-def positive_float(text: str) -> float:
-    """A finite number > 0; argparse.ArgumentTypeError otherwise."""
+def _number(text: str) -> float:
     try:
-        value = float(text)
+        return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0; argparse.ArgumentTypeError otherwise."""
+    value = _number(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    """A finite number >= 0; argparse.ArgumentTypeError otherwise."""
+    value = _number(text)
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number >= 0")
     return value
 
 

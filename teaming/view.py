@@ -24,23 +24,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from teaming.arguments import OneLineParser, integer, participant_index, positive_float
+from teaming.arguments import OneLineParser, integer, non_negative_float, participant_index, positive_float
 
 PROG = "python -m teaming.view"
 
 
 class UserError(Exception):
     """A mistake in the command line or its environment; ``str()`` is the one line to print."""
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a number >= 0")
-    return value
 
 
 def _pixels(text: str) -> int:
@@ -75,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=integer, metavar="S", help="study seed ([study] seed)")
     parser.add_argument("--speed", type=positive_float, default=1.0, metavar="X",
                         help="GUI: simulated seconds per wall-clock second (default 1, real time)")
-    parser.add_argument("--hold-s", type=_non_negative_float, default=3.0, metavar="S",
+    parser.add_argument("--hold-s", type=non_negative_float, default=3.0, metavar="S",
                         help="GUI: keep the last state on screen this long after the trial (default 3)")
     parser.add_argument("--record", type=Path, metavar="PATH",
                         help="render headless to PATH instead of the GUI: .mp4 (ffmpeg), .gif (Pillow) "

@@ -69,7 +69,7 @@ class ReachRouter:
         docs/calibration.md); easing the cap only near the end (the end's distance plus the way still
         to go) still asked more than a bounded bend gives, and the hand still flew (to 3.3 m/s in the
         test). The start needs no cap: a hand leaving a point near it gains distance as it goes."""
-        return np.minimum(self.clearance_m + self.offset_m, np.sqrt(((self.points - end) ** 2).sum(axis=1)))
+        return np.minimum(self.clearance_m + self.offset_m, _offsets_and_distances(end[None, :], self.points)[1][0])
 
     def route(self, path: ReachPath, t_s: float) -> ReachPath:
         """``path`` bent (its bow enlarged) to pass ``clearance_m`` from every robot hand point

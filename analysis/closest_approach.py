@@ -27,14 +27,15 @@ import pandas as pd
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
 from analysis.load import ResultsError, load_results, read_manifest
-from analysis.replicates_folder import INDEX_FILE as REPLICATES_INDEX
 from analysis.replicates_folder import complete_studies
-from analysis.safety_folder import INDEX_FILE as EVALUATION_INDEX
 from analysis.safety_folder import evaluation_studies, ordered
 from analysis.steps import metrics_config, read_steps, steps_path
 from teaming import paper
 from teaming.arguments import OneLineParser, positive_float
+from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
+from teaming.study.results import EPISODES_CSV, EPISODES_PARQUET, STEPS_DIR
 from teaming.study.scenes import ARMS
+from teaming.study.scenes import EVALUATION_INDEX_FILE as EVALUATION_INDEX
 
 PROG = "python -m analysis.closest_approach"
 
@@ -103,10 +104,10 @@ def _studies(root: Path) -> list[tuple[dict[str, Any], Path, str]]:
     if (root / REPLICATES_INDEX).exists():
         complete, _ = complete_studies(root)
         return [({"replicate": replicate}, folder, "") for replicate, folder in complete]
-    if (root / "episodes.csv").exists() or (root / "episodes.parquet").exists():
+    if (root / EPISODES_CSV).exists() or (root / EPISODES_PARQUET).exists():
         return [({}, root, "")]
     raise ResultsError(f"{root}: not a study folder, a replicates parent or a safety evaluation (expected "
-                       f"episodes.csv, {REPLICATES_INDEX} or {EVALUATION_INDEX})")
+                       f"{EPISODES_CSV}, {REPLICATES_INDEX} or {EVALUATION_INDEX})")
 
 
 def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
@@ -122,7 +123,7 @@ def _closest_approaches(root: Path, studies: list[tuple[dict[str, Any], Path, st
 
     if not studies:
         raise ResultsError(f"{root}: no complete study yet")
-    if not any((folder / "steps").is_dir() for _, folder, _ in studies):
+    if not any((folder / STEPS_DIR).is_dir() for _, folder, _ in studies):
         raise ResultsError(f"{root}: no per-tick logs (steps/) in its {len(studies)} complete stud"
                            f"{'y' if len(studies) == 1 else 'ies'}; kept summaries have none, so read the "
                            "studies' own results folders")

@@ -122,7 +122,7 @@ def flat_config(manifest: dict[str, Any]) -> dict[tuple[str, str], Any]:
     return flat
 
 
-FINISHED_STATUS = "complete"
+FINISHED_STATUS = study_results.STATUS_COMPLETE
 """The manifest ``status`` of a study whose every trial ran (``running``, ``interrupted``,
 ``incomplete`` are not)."""
 
@@ -159,7 +159,7 @@ def unfinished_reason(manifest: dict[str, Any], n_results: int) -> str | None:
 
 
 def _read_episodes(path: Path) -> tuple[pd.DataFrame, str]:
-    parquet, csv = path / "episodes.parquet", path / "episodes.csv"
+    parquet, csv = path / study_results.EPISODES_PARQUET, path / study_results.EPISODES_CSV
     have_pyarrow = importlib.util.find_spec("pyarrow") is not None
     try:
         if parquet.exists() and have_pyarrow:

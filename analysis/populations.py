@@ -25,6 +25,7 @@ from analysis.replicates_folder import read_records, study_folders
 from analysis.replication import replication_table
 from teaming import paper
 from teaming.arguments import OneLineParser
+from teaming.study.results import MANIFEST_FILE
 
 COLUMNS = ["population", "prediction_scale", "outcome", "measures", "metric", "studies", "reproduced",
            "probability", "ci_low", "ci_high", "not_significant", "not_testable"]
@@ -34,7 +35,7 @@ COLUMNS = ["population", "prediction_scale", "outcome", "measures", "metric", "s
 def parent_design(parent: Path) -> dict[str, object]:
     """The population name and the predictor's ``prediction_scale`` of a parent's first study (from its manifest)."""
     for folder in study_folders(parent):
-        if (folder / "manifest.json").exists():
+        if (folder / MANIFEST_FILE).exists():
             config = read_manifest(folder).get("config", {})
             return {"population": str(config.get("study", {}).get("population", "default")),
                     "prediction_scale": float(config.get("predictor", {}).get("prediction_scale", math.nan))}

@@ -14,9 +14,8 @@ from pathlib import Path
 from analysis.load import FINISHED_STATUS, ResultsError, load_results, read_manifest
 from analysis.replication import StudyRecord, study_record
 from analysis.verdicts import judged_on_the_paper
-
-INDEX_FILE = "replicates.json"
-"""The parent's list of its studies (written by ``teaming.study.replicates``)."""
+from teaming.study.replicates import INDEX_FILE
+from teaming.study.results import study_status
 
 
 def study_folders(parent: Path) -> list[Path]:
@@ -37,23 +36,13 @@ def study_folders(parent: Path) -> list[Path]:
                            "with a 'studies' list of folders)") from None
 
 
-def folder_status(folder: Path) -> str:
-    """A study folder's manifest status: 'missing' without a manifest, 'unreadable' when it cannot be read."""
-    if not (folder / "manifest.json").exists():
-        return "missing"
-    try:
-        return str(read_manifest(folder).get("status", "unknown"))
-    except ResultsError:
-        return "unreadable"
-
-
 def complete_studies(parent: Path) -> tuple[list[tuple[int, Path]], dict[str, int]]:
     """(replicate number, folder) of each complete study ``parent`` lists, in replicate order, and
     {status: count} of the studies left out (not complete, missing, unreadable)."""
     complete: list[tuple[int, Path]] = []
     left_out: dict[str, int] = {}
     for replicate, folder in enumerate(study_folders(parent)):
-        status = folder_status(folder)
+        status = study_status(folder)
         if status == FINISHED_STATUS:
             complete.append((replicate, folder))
         else:

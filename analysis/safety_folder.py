@@ -14,9 +14,7 @@ import pandas as pd
 from analysis.load import ResultsError
 from analysis.replicates_folder import complete_studies
 from teaming.study.scenes import ARMS
-
-INDEX_FILE = "safety_study.json"
-"""DIR's record of the evaluation: scenes, replicates per scene, participants, seed (tools/safety_study.py)."""
+from teaming.study.scenes import EVALUATION_INDEX_FILE as INDEX_FILE
 
 
 def evaluation_studies(root: Path) -> tuple[list[tuple[str, str, int, Path]], list[str], int]:

@@ -18,9 +18,11 @@ import pandas as pd
 
 from analysis.load import ResultsError, config_section
 from teaming.metrics import MetricsConfig
+from teaming.study.results import STEPS_DIR
+from teaming.study.results import STEPS_SUFFIXES as _SUFFIX_BY_FORMAT
 
-STEPS_SUFFIXES: tuple[str, ...] = (".parquet", ".csv.gz")
-"""Suffixes of a trial's steps file, in the order they are looked for."""
+STEPS_SUFFIXES: tuple[str, ...] = tuple(_SUFFIX_BY_FORMAT.values())
+"""Suffixes of a trial's steps file, in the order they are looked for (Parquet first)."""
 
 REQUIRED_COLUMNS: tuple[str, ...] = (
     "t_s", "distance_m", "hand_speed_mps", "human_activity", "human_goal_box",
@@ -66,7 +68,7 @@ def steps_path(results_dir: Path, participant: int, condition: str) -> Path:
     results_dir = Path(results_dir)
     if not results_dir.is_dir():
         raise ResultsError(f"{results_dir}: no such results folder")
-    steps_dir = results_dir / "steps"
+    steps_dir = results_dir / STEPS_DIR
     key = f"{participant}-{condition}"
     for suffix in STEPS_SUFFIXES:
         path = steps_dir / f"{key}{suffix}"

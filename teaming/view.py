@@ -121,11 +121,11 @@ def load_config(path: Path | None, seed: int | None) -> Any:
     overrides = {"study": {"seed": seed}} if seed is not None else {}
     try:
         if path is not None and path.is_dir():
-            from teaming.study.results import ManifestError, read_manifest
+            from teaming.study.results import MANIFEST_FILE, ManifestError, read_manifest
 
-            manifest = path / "manifest.json"
+            manifest = path / MANIFEST_FILE
             if not manifest.is_file():
-                raise UserError(f"{path}: a folder without manifest.json (expected a TOML file or a "
+                raise UserError(f"{path}: a folder without {MANIFEST_FILE} (expected a TOML file or a "
                                 "results folder)")
             try:
                 data = read_manifest(path).get("config")

@@ -31,7 +31,6 @@ Exit status: 0 done, 1 some trial failed (the rest are saved), 2 a mistake in th
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -114,22 +113,22 @@ def replicate_folders(parent: Path, count: int | None = None) -> list[Path]:
     A study still running (or stopped) is left out: its ``episodes.csv`` holds only
     the trials finished so far.
     """
-    from analysis.load import FINISHED_STATUS
-    from analysis.replicates_folder import folder_status
-    from teaming.study.replicates import INDEX_FILE
+    from analysis.replicates_folder import study_folders
+    from teaming.study.results import EPISODES_CSV, STATUS_COMPLETE, study_status
 
-    index = json.loads((parent / INDEX_FILE).read_text())
-    folders = [parent / study["folder"] for study in index["studies"]][:count]
-    return [f for f in folders if (f / "episodes.csv").exists() and folder_status(f) == FINISHED_STATUS]
+    folders = study_folders(parent)[:count]
+    return [f for f in folders if (f / EPISODES_CSV).exists() and study_status(f) == STATUS_COMPLETE]
 
 
 def summarise(parents: Mapping[str, Path], count: int | None = None) -> pd.DataFrame:
     """Per setting (``{setting: replicates parent folder}``) and condition, over each setting's complete
     studies among its first ``count`` replicates (all if None): studies, trials, and per metric the
     mean of the study means and their SD (``<metric>_sd``, NaN for one study)."""
+    from teaming.study.results import EPISODES_CSV
+
     rows = []
     for setting, parent in parents.items():
-        studies = [study_means(pd.read_csv(folder / "episodes.csv")) for folder in replicate_folders(parent, count)]
+        studies = [study_means(pd.read_csv(folder / EPISODES_CSV)) for folder in replicate_folders(parent, count)]
         if not studies:
             continue
         stacked = pd.concat(studies, keys=range(len(studies)), names=["study", "condition"])

@@ -33,10 +33,9 @@ from typing import Any
 
 from teaming.arguments import OneLineParser, integer, positive_integer
 from teaming.study.scenes import ARMS, DEFAULT_SCENE, safety_scenes, study_overrides
+from teaming.study.scenes import EVALUATION_INDEX_FILE as INDEX_FILE
 
 PROG = "safety_study.py"
-INDEX_FILE = "safety_study.json"
-"""DIR's record of the evaluation (read by analysis.safety_table); a resumed call must match it."""
 REPLICATES_DEFAULT = 100
 """Issue 20: at least 100 studies of the default scene."""
 REPLICATES_VARIED = 20

@@ -17,6 +17,28 @@ import teaming
 from teaming.schema import key_label
 from teaming.study.design import PlannedTrial
 
+MANIFEST_FILE = "manifest.json"
+"""What ran and how it went: the config, the package, the trials, ``status``."""
+EPISODES_CSV = "episodes.csv"
+"""One row per finished trial (``episode_columns``), written when the study ends."""
+EPISODES_PARQUET = "episodes.parquet"
+"""The same table as Parquet, where pyarrow is installed."""
+TRIALS_DIR = "trials"
+"""Per trial, ``<participant>-<condition>.json``: its row and metrics, written last (the mark it is whole)."""
+STEPS_DIR = "steps"
+"""Per trial, its per-tick log, ``<participant>-<condition>`` with the suffix of its format."""
+STEPS_SUFFIXES = {"parquet": ".parquet", "csv.gz": ".csv.gz"}
+"""The per-tick log's file suffix by format (``steps_format``)."""
+STATUS_RUNNING = "running"
+"""The manifest ``status`` while trials run (or of a study killed before it could say otherwise)."""
+STATUS_COMPLETE = "complete"
+"""The manifest ``status`` of a study whose every planned trial ran."""
+STATUS_INTERRUPTED = "interrupted"
+"""The manifest ``status`` of a study stopped by the user (Ctrl-C, SIGTERM) with trials left."""
+STATUS_INCOMPLETE = "incomplete"
+"""The manifest ``status`` of a study some of whose trials failed (the rest are saved)."""
+
+
 class ResultsFolderError(RuntimeError):
     """The results folder cannot be used as asked (not empty, or from another config)."""
 
@@ -72,20 +94,20 @@ class ResultsFolder:
     @property
     def manifest(self) -> Path:
         """The folder's ``manifest.json``."""
-        return self.root / "manifest.json"
+        return self.root / MANIFEST_FILE
 
     def trial_json(self, trial: PlannedTrial) -> Path:
         """The trial's ``trials/<participant>-<condition>.json``, written last: the mark that it is whole."""
-        return self.root / "trials" / f"{trial.key}.json"
+        return self.root / TRIALS_DIR / f"{trial.key}.json"
 
     def steps(self, trial: PlannedTrial, steps_format: str) -> Path:
         """The trial's per-tick log, ``steps/<participant>-<condition>.parquet`` (or ``.csv.gz``)."""
-        suffix = ".parquet" if steps_format == "parquet" else ".csv.gz"
-        return self.root / "steps" / f"{trial.key}{suffix}"
+        suffix = STEPS_SUFFIXES["parquet" if steps_format == "parquet" else "csv.gz"]
+        return self.root / STEPS_DIR / f"{trial.key}{suffix}"
 
     def make(self) -> None:
         """Create the folder's subfolders and remove temporary files a killed run left."""
-        for sub in ("trials", "steps"):
+        for sub in (TRIALS_DIR, STEPS_DIR):
             (self.root / sub).mkdir(parents=True, exist_ok=True)
             for stale in (self.root / sub).glob(".*.tmp-*"):  # left by a killed run
                 stale.unlink(missing_ok=True)
@@ -137,7 +159,7 @@ def read_manifest(results_dir: Path) -> dict[str, Any]:
     The one reader of the file this module writes: the viewer, ``--resume`` and
     ``analysis`` all read it through here.
     """
-    manifest_path = Path(results_dir) / "manifest.json"
+    manifest_path = Path(results_dir) / MANIFEST_FILE
     if not manifest_path.is_file():
         return {}
     try:
@@ -147,6 +169,17 @@ def read_manifest(results_dir: Path) -> dict[str, Any]:
     if not isinstance(manifest, dict):
         raise ManifestError(f"{manifest_path}: expected a JSON object, got {type(manifest).__name__}")
     return manifest
+
+
+def study_status(results_dir: Path) -> str:
+    """A results folder's manifest ``status`` (``STATUS_*``); ``"missing"`` without a manifest,
+    ``"unreadable"`` when it cannot be read, ``"unknown"`` when it names none."""
+    if not (Path(results_dir) / MANIFEST_FILE).exists():
+        return "missing"
+    try:
+        return str(read_manifest(results_dir).get("status", "unknown"))
+    except ManifestError:
+        return "unreadable"
 
 
 def new_manifest(config_json: Mapping[str, Any], names: Sequence[str]) -> dict[str, Any]:
@@ -159,7 +192,7 @@ def new_manifest(config_json: Mapping[str, Any], names: Sequence[str]) -> dict[s
         "conditions": list(config_json["study"]["conditions"]),
         "created_at": now_utc(),
         "finished_at": None,
-        "status": "running",
+        "status": STATUS_RUNNING,
         "steps_format": steps_format(),
         "metric_names": list(names),
         "config": dict(config_json),
@@ -267,7 +300,7 @@ def write_table(folder: ResultsFolder, rows: Mapping[str, Mapping[str, Any]], na
                 parquet: bool) -> pd.DataFrame:
     """Write ``episodes.csv`` (and ``.parquet``) from the finished trials' rows; return the table."""
     table = episodes_table(list(rows.values()), names)
-    write_atomic(folder.root / "episodes.csv", lambda tmp: table.to_csv(tmp, index=False))
+    write_atomic(folder.root / EPISODES_CSV, lambda tmp: table.to_csv(tmp, index=False))
     if parquet:
-        write_atomic(folder.root / "episodes.parquet", lambda tmp: table.to_parquet(tmp, index=False))
+        write_atomic(folder.root / EPISODES_PARQUET, lambda tmp: table.to_parquet(tmp, index=False))
     return table

@@ -24,6 +24,10 @@ from tqdm import tqdm
 from teaming.study.design import PlannedTrial, plan_trials
 from teaming.study.executors import TrialFn, TrialOutcome, trial_outcomes
 from teaming.study.results import (
+    STATUS_COMPLETE,
+    STATUS_INCOMPLETE,
+    STATUS_INTERRUPTED,
+    STATUS_RUNNING,
     ResultsFolder,
     check_writable,
     completed_rows,
@@ -108,7 +112,7 @@ class _StudyRun:
             return StudyOutcome(self.folder.root, self.kept_table, [], 0)
         table = write_table(self.folder, self.rows, self.names, parquet=self.steps_format == "parquet")
         whole = len(self.rows) == len(self.trials)
-        status = "complete" if whole else "interrupted" if interrupted else "incomplete"
+        status = STATUS_COMPLETE if whole else STATUS_INTERRUPTED if interrupted else STATUS_INCOMPLETE
         ran = len(self.rows) - self.already + len(self.errors)
         self.run_record.update(finished_at=now_utc(), trials_run=ran, failed=len(self.errors), status=status)
         seed = self.config.study.seed
@@ -142,7 +146,7 @@ def _open_run(config: Any, out_dir: Path, names: tuple[str, ...], resume: bool, 
     run_record: dict[str, Any] = {"started_at": now_utc(), "executor": executor, "jobs": jobs,
                                   "trials_to_run": len(todo)}
     manifest["runs"].append(run_record)
-    manifest["status"] = "running"
+    manifest["status"] = STATUS_RUNNING
     write_json(folder.manifest, manifest)
     return _StudyRun(config, folder, names, trials, manifest, rows, todo, run_record)
 

@@ -145,6 +145,9 @@ def _populations() -> tuple[Scene, ...]:
 
 
 DEFAULT_SCENE = "default"
+EVALUATION_INDEX_FILE = "safety_study.json"
+"""An evaluation folder's record (written by tools/safety_study.py, read by ``analysis.safety_folder``):
+the scenes, the replicates per scene and arm, the participants and the seed."""
 
 
 @functools.lru_cache(maxsize=1)

@@ -20,35 +20,35 @@ from pathlib import Path
 import pandas as pd
 
 from teaming.study.design import PlannedTrial
-from teaming.study.results import ManifestError, ResultsFolderError, read_manifest
+from teaming.study.results import (
+    EPISODES_CSV,
+    MANIFEST_FILE,
+    STATUS_COMPLETE,
+    STEPS_DIR,
+    TRIALS_DIR,
+    ResultsFolderError,
+    study_status,
+)
 
-SUMMARY_FILES = ("manifest.json", "episodes.csv")
+SUMMARY_FILES = (MANIFEST_FILE, EPISODES_CSV)
 """What is kept of a complete study."""
 INDEX_SUFFIXES = (".json", ".csv", ".md")
 """Files beside the study folders (``replicates.json``, a campaign's tables) that are kept too."""
 
 
-def _status(folder: Path) -> str:
-    """The folder's manifest status ('unreadable' if its manifest cannot be read)."""
-    try:
-        return str(read_manifest(folder).get("status", "unknown"))
-    except ManifestError:
-        return "unreadable"
-
-
 def is_summary(root: Path) -> bool:
     """Whether ``root`` is a study kept as its summary: a ``complete`` manifest, ``episodes.csv``, no ``trials/``."""
     root = Path(root)
-    if (root / "trials").exists() or not (root / "episodes.csv").is_file():
+    if (root / TRIALS_DIR).exists() or not (root / EPISODES_CSV).is_file():
         return False
-    return _status(root) == "complete"
+    return study_status(root) == STATUS_COMPLETE
 
 
 def summary_table(root: Path, trials: Sequence[PlannedTrial]) -> pd.DataFrame:
     """The episode table of a study kept as its summary; ResultsFolderError unless it holds every planned trial."""
     root = Path(root)
     try:
-        table = pd.read_csv(root / "episodes.csv")
+        table = pd.read_csv(root / EPISODES_CSV)
         keys = {f"{p}-{c}" for p, c in zip(table["participant"], table["condition"])}
     except (OSError, ValueError, KeyError, pd.errors.ParserError) as error:
         raise ResultsFolderError(f"{root}: cannot --resume, episodes.csv is unreadable ({error}); expected "
@@ -98,7 +98,7 @@ def keep_summaries(source: Path, dest: Path) -> KeptSummaries:
         raise ResultsFolderError(f"{dest}: inside the source {source}; expected a folder outside it")
     if dest in source.parents:
         raise ResultsFolderError(f"{dest}: holds the source {source}; expected a folder outside it")
-    studies = sorted(p.parent for p in source.rglob("manifest.json"))
+    studies = sorted(p.parent for p in source.rglob(MANIFEST_FILE))
     if not studies:
         raise ResultsFolderError(f"{source}: holds no manifest.json; expected a results folder or a parent of several")
     kept: list[Path] = []
@@ -106,12 +106,12 @@ def keep_summaries(source: Path, dest: Path) -> KeptSummaries:
     not_replaced: list[Path] = []
     for study in studies:
         relative = study.relative_to(source)
-        status = _status(study)
-        if status != "complete" or not (study / "episodes.csv").is_file():
+        status = study_status(study)
+        if status != STATUS_COMPLETE or not (study / EPISODES_CSV).is_file():
             skipped.append((relative, status))
             continue
         target = dest / relative
-        if (target / "trials").exists() or (target / "steps").exists():
+        if (target / TRIALS_DIR).exists() or (target / STEPS_DIR).exists():
             not_replaced.append(relative)
             continue
         target.mkdir(parents=True, exist_ok=True)

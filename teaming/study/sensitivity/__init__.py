@@ -29,12 +29,12 @@ from teaming.study.sensitivity.factors import (
     select_factors,
     what_moves,
 )
-from teaming.study.sensitivity.sweep import SweepOutcome, point_folder, point_status, run_points
+from teaming.study.sensitivity.sweep import SweepOutcome, point_folder, run_points
 from teaming.study.sensitivity.table import DEFAULT_FACTORS
 
 __all__ = [
     "DEFAULT_FACTORS", "DESIGN_FILE", "MORRIS_LEVELS", "Factor", "FactorError", "Seeds", "SweepOutcome",
     "analysis_seeds", "apply_factors", "check_factors", "factor_record", "morris_samples", "open_design",
-    "point_folder", "point_status", "problem", "run_points", "select_factors", "sobol_samples", "stage_record",
+    "point_folder", "problem", "run_points", "select_factors", "sobol_samples", "stage_record",
     "what_moves",
 ]

@@ -9,7 +9,6 @@ Each point is a normal results folder (``teaming.study.results``) written by
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -22,11 +21,10 @@ from numpy.typing import NDArray
 from tqdm import tqdm
 
 from teaming.study.executors import TrialFn
+from teaming.study.results import STATUS_COMPLETE, study_status
 from teaming.study.runner import StudyOutcome, run_studies
 from teaming.study.sensitivity.factors import Factor, apply_factors
 
-COMPLETE = "complete"
-"""The manifest status of a whole study (``teaming.study.runner``)."""
 TRIALS_PER_WORKER = 8
 """Points are handed to the executor in batches of about this many trials per worker, so the
 workers stay busy across points and the progress bar moves once per batch."""
@@ -35,17 +33,6 @@ workers stay busy across points and the progress bar moves once per batch."""
 def point_folder(stage_dir: Path, index: int) -> Path:
     """``<stage_dir>/point-<index:04d>``."""
     return Path(stage_dir) / f"point-{index:04d}"
-
-
-def point_status(folder: Path) -> str:
-    """The manifest status of a point's folder, ``"missing"`` or ``"unreadable"``."""
-    path = Path(folder) / "manifest.json"
-    if not path.exists():
-        return "missing"
-    try:
-        return str(json.loads(path.read_text()).get("status", "unknown"))
-    except (OSError, ValueError):
-        return "unreadable"
 
 
 def point_configs(config: Any, factors: Sequence[Factor], samples: NDArray[np.float64], study_seed: int) -> list[Any]:
@@ -82,7 +69,7 @@ def run_points(config: Any, factors: Sequence[Factor], samples: NDArray[np.float
     stage_dir = Path(stage_dir)
     samples = np.asarray(samples, float)
     folders = [point_folder(stage_dir, i) for i in range(len(samples))]
-    todo = [i for i, folder in enumerate(folders) if point_status(folder) != COMPLETE]
+    todo = [i for i, folder in enumerate(folders) if study_status(folder) != STATUS_COMPLETE]
     trials_per_point = max(1, config.study.participants * len(config.study.conditions))
     batch = max(1, math.ceil(TRIALS_PER_WORKER * jobs / trials_per_point))
     extra: dict[str, Any] = {"warn": warn} if warn is not None else {}

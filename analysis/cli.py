@@ -86,3 +86,27 @@ def run(prog: str, body: Callable[[], None]) -> int:
         print(f"{prog}: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "), file=sys.stderr)
         return 2
     return 0
+
+
+def trial_logs_main(prog: str, description: str, write: Callable[[argparse.Namespace], str],
+                    argv: Sequence[str] | None, add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
+                    ) -> int:
+    """The command line of a reader of every trial's per-tick log (``analysis.study_tree``): ``DIR``
+    (a study folder, a replicates parent or a safety evaluation), ``--out OUT`` (default DIR),
+    ``--no-progress`` and what ``add_arguments`` adds; ``write(args)`` writes the files and returns
+    the line to print. The exit status (2: a mistake, in one line)."""
+    p = OneLineParser(prog=prog, description=description)
+    p.add_argument("root", metavar="DIR", type=Path,
+                   help="a study folder, a replicates parent or a safety evaluation folder")
+    if add_arguments is not None:
+        add_arguments(p)
+    p.add_argument("--out", type=Path, default=None, help="where to write the files (default: DIR)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    args.out = args.out or args.root
+    lines: list[str] = []
+    status = run(p.prog, lambda: lines.append(write(args)))
+    if lines:
+        print(lines[0])
+    return status
+

@@ -16,9 +16,10 @@ folder (``python -m teaming.run``), a replicates parent (``--replicates K``) or 
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,16 +27,12 @@ import pandas as pd
 
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
-from analysis.load import ResultsError, load_results, read_manifest
-from analysis.replicates_folder import complete_studies
-from analysis.safety_folder import evaluation_studies, ordered
-from analysis.steps import metrics_config, read_steps, steps_path
+from analysis.load import ResultsError, read_manifest
+from analysis.safety_folder import ordered
+from analysis.steps import metrics_config
+from analysis.study_tree import StudyEntry, read_trial_logs, studies_under
 from teaming import paper
-from teaming.arguments import OneLineParser, positive_float
-from teaming.study.replicates import INDEX_FILE as REPLICATES_INDEX
-from teaming.study.results import EPISODES_CSV, EPISODES_PARQUET, STEPS_DIR
-from teaming.study.scenes import ARMS
-from teaming.study.scenes import EVALUATION_INDEX_FILE as EVALUATION_INDEX
+from teaming.arguments import positive_float
 
 PROG = "python -m analysis.closest_approach"
 
@@ -65,73 +62,28 @@ def closest_tick(log: pd.DataFrame, robot_still_mps: float) -> dict[str, Any]:
     return state
 
 
-def study_closest_approaches(folder: Path, under_m: float, suffix: str = "") -> tuple[list[dict[str, Any]], int]:
-    """One row per trial of the study at ``folder`` with ``min_distance_m`` < ``under_m`` (participant,
-    scheduler: the condition plus ``suffix``, min_distance_m, contact, then :func:`closest_tick`), and how
-    many such trials have no per-tick log."""
-    episodes = load_results(folder, min_conditions=1).episodes
-    if "min_distance_m" not in episodes.columns:
-        raise ResultsError(f"{folder}: episodes has no min_distance_m column (expected the columns python -m "
-                           "teaming.run writes)")
-    near = episodes[pd.to_numeric(episodes["min_distance_m"], errors="coerce") < under_m]
-    if near.empty:
-        return [], 0
-    robot_still_mps = metrics_config(read_manifest(folder)).robot_idle_speed_mps
-    rows, missing = [], 0
-    for trial in near.itertuples(index=False):
-        try:
-            path = steps_path(folder, int(trial.participant), str(trial.condition))
-        except ResultsError:
-            missing += 1
-            continue
-        log = read_steps(path)  # its own errors name the file
-        try:
-            state = closest_tick(log, robot_still_mps)
-        except ResultsError as error:
-            raise ResultsError(f"{path}: {error}") from None
-        rows.append({"participant": int(trial.participant), "scheduler": f"{trial.condition}{suffix}",
-                     "min_distance_m": float(trial.min_distance_m), "contact": bool(getattr(trial, "contact", False)),
-                     **state})
-    return rows, missing
+def _near_misses(under_m: float) -> Callable[[pd.DataFrame, Path], pd.DataFrame]:
+    """The trials of a study's episodes with ``min_distance_m`` < ``under_m``."""
+    def select(episodes: pd.DataFrame, folder: Path) -> pd.DataFrame:
+        if "min_distance_m" not in episodes.columns:
+            raise ResultsError(f"{folder}: episodes has no min_distance_m column (expected the columns python -m "
+                               "teaming.run writes)")
+        return episodes[pd.to_numeric(episodes["min_distance_m"], errors="coerce") < under_m]
+    return select
 
 
-def _studies(root: Path) -> list[tuple[dict[str, Any], Path, str]]:
-    """(keys, folder, scheduler suffix) of each complete study DIR names: an evaluation, a parent or one study."""
-    if (root / EVALUATION_INDEX).exists():
-        studies, _, _ = evaluation_studies(root)
-        return [({"scene": scene, "replicate": replicate}, folder, ARMS[arm].suffix)
-                for scene, arm, replicate, folder in studies]
-    if (root / REPLICATES_INDEX).exists():
-        complete, _ = complete_studies(root)
-        return [({"replicate": replicate}, folder, "") for replicate, folder in complete]
-    if (root / EPISODES_CSV).exists() or (root / EPISODES_PARQUET).exists():
-        return [({}, root, "")]
-    raise ResultsError(f"{root}: not a study folder, a replicates parent or a safety evaluation (expected "
-                       f"{EPISODES_CSV}, {REPLICATES_INDEX} or {EVALUATION_INDEX})")
+def _closest_state(log: pd.DataFrame, manifest: dict[str, Any], trial: Any) -> dict[str, Any]:
+    """A near-miss trial's row: its min_distance_m and contact, then :func:`closest_tick` of its log."""
+    return {"min_distance_m": float(trial.min_distance_m), "contact": bool(getattr(trial, "contact", False)),
+            **closest_tick(log, metrics_config(manifest).robot_idle_speed_mps)}
 
 
-def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
-                       progress: bool = True) -> tuple[pd.DataFrame, int]:
-    """Every near-miss trial under ``root`` (see :func:`study_closest_approaches`, with the scene and
-    replicate where DIR has them) and how many near-miss trials had no per-tick log."""
-    return _closest_approaches(root, _studies(root), under_m, progress)
-
-
-def _closest_approaches(root: Path, studies: list[tuple[dict[str, Any], Path, str]], under_m: float,
-                        progress: bool) -> tuple[pd.DataFrame, int]:
-    from tqdm import tqdm
-
-    if not studies:
-        raise ResultsError(f"{root}: no complete study yet")
-    if not any((folder / STEPS_DIR).is_dir() for _, folder, _ in studies):
-        raise ResultsError(f"{root}: no per-tick logs (steps/) in its {len(studies)} complete stud"
-                           f"{'y' if len(studies) == 1 else 'ies'}; kept summaries have none, so read the "
-                           "studies' own results folders")
-    rows, missing = [], 0
-    for keys, folder, suffix in tqdm(studies, desc="studies", unit="study", disable=not progress or len(studies) < 2):
-        found, lost = study_closest_approaches(folder, under_m, suffix)
-        rows.extend({**keys, **row} for row in found)
-        missing += lost
+def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M, progress: bool = True,
+                       studies: list[StudyEntry] | None = None) -> tuple[pd.DataFrame, int]:
+    """One row per trial under ``root`` whose ``min_distance_m`` is under ``under_m`` (scene and replicate
+    where DIR has them, participant, scheduler, min_distance_m, contact, then :func:`closest_tick`), and
+    how many such trials had no per-tick log."""
+    rows, missing = read_trial_logs(root, _closest_state, _near_misses(under_m), progress, studies)
     columns = ["scene", "replicate", "participant", "scheduler", "min_distance_m", "contact", *TICK_COLUMNS,
                "waiting_at_robot_box", "tool_still"]
     present = {key for row in rows for key in row}
@@ -158,8 +110,8 @@ def summary(frame: pd.DataFrame, hand_still_mps: float) -> pd.DataFrame:
 
 def write_closest_approaches(root: Path, out: Path, under_m: float, progress: bool = True) -> str:
     """Read ``root``, write ``closest_approach.csv`` and ``.md`` into ``out``; the line to print."""
-    studies = _studies(root)
-    frame, missing = _closest_approaches(root, studies, under_m, progress)
+    studies = studies_under(root)
+    frame, missing = closest_approaches(root, under_m, progress, studies)
     hand_still_mps = metrics_config(read_manifest(studies[0][1])).idle_speed_mps
     table = summary(frame, hand_still_mps)
     out.mkdir(parents=True, exist_ok=True)
@@ -182,20 +134,12 @@ def write_closest_approaches(root: Path, out: Path, under_m: float, progress: bo
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m analysis.closest_approach DIR [--under-m M] [--out OUT]``; the exit status (2: a mistake)."""
-    parser = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0])
-    parser.add_argument("root", metavar="DIR", type=Path,
-                        help="a study folder, a replicates parent or a safety evaluation folder")
-    parser.add_argument("--under-m", type=positive_float, default=paper.COLLISION_THRESHOLD_M, metavar="M",
-                        help="the near-miss threshold on the exact distance, m (default %(default)s, the paper's)")
-    parser.add_argument("--out", type=Path, default=None, help="where to write the files (default: DIR)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
-    lines: list[str] = []
-    status = cli.run(parser.prog, lambda: lines.append(
-        write_closest_approaches(args.root, args.out or args.root, args.under_m, not args.no_progress)))
-    if lines:
-        print(lines[0])
-    return status
+    def add_threshold(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--under-m", type=positive_float, default=paper.COLLISION_THRESHOLD_M, metavar="M",
+                            help="the near-miss threshold on the exact distance, m (default %(default)s, the paper's)")
+
+    return cli.trial_logs_main(PROG, __doc__.split("\n\n")[0], lambda args: write_closest_approaches(
+        args.root, args.out, args.under_m, not args.no_progress), argv, add_threshold)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from results_folders import evaluation, replicates_parent
+
 from analysis.closest_approach import closest_approaches, closest_tick, main, summary
 
 REPO = Path(__file__).resolve().parents[1]
@@ -99,15 +101,10 @@ def test_a_study_reads_only_its_near_misses_and_counts_those_without_a_log(tmp_p
 
 def test_an_evaluation_names_scene_replicate_and_arm(tmp_path: Path) -> None:
     root = tmp_path / "eval"
-    root.mkdir()
-    (root / "safety_study.json").write_text(json.dumps({"scenes": ["default"], "participants": 1, "seed": 0}))
+    folders = evaluation(root, {"off": 1, "safe": 2})
     for arm, condition, statuses in (("off", "fixed", ["complete"]), ("safe", "policy_fast", ["complete", "running"])):
-        parent = root / "default" / arm
-        parent.mkdir(parents=True)
-        studies = [{"replicate": r, "seed": r, "folder": f"replicate-{r:03d}-seed-{r}"} for r in range(len(statuses))]
-        (parent / "replicates.json").write_text(json.dumps({"studies": studies}))
-        for r, status in enumerate(statuses):
-            _study(parent / studies[r]["folder"], {f"0-{condition}": (0.04, log_of([0.2, 0.04]))}, status)
+        for folder, status in zip(folders[arm], statuses):
+            _study(folder, {f"0-{condition}": (0.04, log_of([0.2, 0.04]))}, status)
     frame, missing = closest_approaches(root, progress=False)
     assert missing == 0
     assert frame[["scene", "replicate", "scheduler"]].values.tolist() == [["default", 0, "fixed"],
@@ -161,10 +158,7 @@ def test_a_folder_it_cannot_read_or_a_bad_threshold_exits_2_with_one_line(tmp_pa
 
 def test_a_replicates_parent_reads_its_complete_studies_by_replicate(tmp_path: Path) -> None:
     parent = tmp_path / "parent"
-    parent.mkdir()
-    studies = [{"replicate": r, "seed": r, "folder": f"replicate-{r:03d}-seed-{r}"} for r in range(3)]
-    (parent / "replicates.json").write_text(json.dumps({"studies": studies}))
-    for r, status in enumerate(["complete", "interrupted", "complete"]):
-        _study(parent / studies[r]["folder"], {"3-plan": (0.06, log_of([0.2, 0.06]))}, status)
+    for folder, status in zip(replicates_parent(parent, 3), ["complete", "interrupted", "complete"]):
+        _study(folder, {"3-plan": (0.06, log_of([0.2, 0.06]))}, status)
     frame, _ = closest_approaches(parent, progress=False)
     assert frame[["replicate", "participant", "scheduler"]].values.tolist() == [[0, 3, "plan"], [2, 3, "plan"]]

@@ -1,0 +1,27 @@
+"""Hand-built results folders for the analysis tests: a replicates parent's index and a safety
+evaluation's, laid out as ``teaming.study.replicates`` and ``tools/safety_study.py`` write them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from teaming.study.replicates import INDEX_FILE
+from teaming.study.scenes import EVALUATION_INDEX_FILE
+
+
+def replicates_parent(parent: Path, count: int) -> list[Path]:
+    """Write ``parent/replicates.json`` listing ``count`` replicates (seed = replicate number); their
+    study folders, in replicate order, for the caller to fill."""
+    parent.mkdir(parents=True)
+    studies = [{"replicate": r, "seed": r, "folder": f"replicate-{r:03d}-seed-{r}"} for r in range(count)]
+    (parent / INDEX_FILE).write_text(json.dumps({"studies": studies}))
+    return [parent / s["folder"] for s in studies]
+
+
+def evaluation(root: Path, counts: dict[str, int], scene: str = "default") -> dict[str, list[Path]]:
+    """An evaluation folder of one scene with ``counts[arm]`` replicates of each arm; per arm, its study
+    folders for the caller to fill."""
+    root.mkdir(parents=True)
+    (root / EVALUATION_INDEX_FILE).write_text(json.dumps({"scenes": [scene], "participants": 1, "seed": 0}))
+    return {arm: replicates_parent(root / scene / arm, count) for arm, count in counts.items()}

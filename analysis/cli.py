@@ -90,12 +90,12 @@ def run(prog: str, body: Callable[[], None]) -> int:
 
 def trial_logs_main(prog: str, description: str, write: Callable[[argparse.Namespace], str],
                     argv: Sequence[str] | None, add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
-                    ) -> int:
+                    epilog: str | None = None) -> int:
     """The command line of a reader of every trial's per-tick log (``analysis.study_tree``): ``DIR``
     (a study folder, a replicates parent or a safety evaluation), ``--out OUT`` (default DIR),
     ``--no-progress`` and what ``add_arguments`` adds; ``write(args)`` writes the files and returns
-    the line to print. The exit status (2: a mistake, in one line)."""
-    p = OneLineParser(prog=prog, description=description)
+    the line to print; ``epilog`` ends ``--help``. The exit status (2: a mistake, in one line)."""
+    p = OneLineParser(prog=prog, description=description, epilog=epilog)
     p.add_argument("root", metavar="DIR", type=Path,
                    help="a study folder, a replicates parent or a safety evaluation folder")
     if add_arguments is not None:
@@ -109,4 +109,3 @@ def trial_logs_main(prog: str, description: str, write: Callable[[argparse.Names
     if lines:
         print(lines[0])
     return status
-

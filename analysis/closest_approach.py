@@ -72,10 +72,15 @@ def _near_misses(under_m: float) -> Callable[[pd.DataFrame, Path], pd.DataFrame]
     return select
 
 
-def _closest_state(log: pd.DataFrame, manifest: dict[str, Any], trial: Any) -> dict[str, Any]:
+def _robot_still_mps(manifest: dict[str, Any]) -> float:
+    """The study's ``[metrics] robot_idle_speed_mps``: a tool slower than this is still."""
+    return metrics_config(manifest).robot_idle_speed_mps
+
+
+def _closest_state(log: pd.DataFrame, robot_still_mps: float, trial: Any) -> dict[str, Any]:
     """A near-miss trial's row: its min_distance_m and contact, then :func:`closest_tick` of its log."""
     return {"min_distance_m": float(trial.min_distance_m), "contact": bool(getattr(trial, "contact", False)),
-            **closest_tick(log, metrics_config(manifest).robot_idle_speed_mps)}
+            **closest_tick(log, robot_still_mps)}
 
 
 def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M, progress: bool = True,
@@ -83,7 +88,7 @@ def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
     """One row per trial under ``root`` whose ``min_distance_m`` is under ``under_m`` (scene and replicate
     where DIR has them, participant, scheduler, min_distance_m, contact, then :func:`closest_tick`), and
     how many such trials had no per-tick log."""
-    rows, missing = read_trial_logs(root, _closest_state, _near_misses(under_m), progress, studies)
+    rows, missing = read_trial_logs(root, _closest_state, _near_misses(under_m), _robot_still_mps, progress, studies)
     columns = ["scene", "replicate", "participant", "scheduler", "min_distance_m", "contact", *TICK_COLUMNS,
                "waiting_at_robot_box", "tool_still"]
     present = {key for row in rows for key in row}

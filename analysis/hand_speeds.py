@@ -71,6 +71,9 @@ def hand_peaks(root: Path, progress: bool = True) -> tuple[pd.DataFrame, int]:
     """One row per trial under ``root`` with a per-tick log (scene and replicate where DIR has them,
     participant, scheduler, then :func:`trial_peak`), and how many trials had none."""
     rows, missing = read_trial_logs(root, _trial_peak, progress=progress)
+    if not rows:
+        raise ResultsError(f"{root}: none of its {missing} trials has a per-tick log; expected the studies' "
+                           "own results folders (kept summaries have none)")
     columns = ["scene", "replicate", "participant", "scheduler", "peak_hand_speed_mps", *PEAK_COLUMNS,
                *(f"s_over_{mark}" for mark in MARKS_MPS)]
     present = {key for row in rows for key in row}
@@ -121,8 +124,10 @@ def write_hand_speeds(root: Path, out: Path, progress: bool = True) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m analysis.hand_speeds DIR [--out OUT]``; the exit status (2: a mistake)."""
+    marks = "; ".join(f"over_{mark}: a peak above {mps:g} m/s" for mark, mps in MARKS_MPS.items())
     return cli.trial_logs_main(PROG, __doc__.split("\n\n")[0],
-                               lambda args: write_hand_speeds(args.root, args.out, not args.no_progress), argv)
+                               lambda args: write_hand_speeds(args.root, args.out, not args.no_progress), argv,
+                               epilog=f"Marks: {marks} (FACTS.md's table-top reaches; ISO 13855 within 0.5 m).")
 
 
 if __name__ == "__main__":

@@ -47,20 +47,31 @@ def studies_under(root: Path) -> list[StudyEntry]:
                        f"{EPISODES_CSV}, {REPLICATES_INDEX} or {EVALUATION_INDEX})")
 
 
-TrialReader = Callable[[pd.DataFrame, dict[str, Any], Any], dict[str, Any]]
-"""``(per-tick log, the study's manifest, the trial's episodes row as a named tuple) -> its row``."""
+TrialReader = Callable[[pd.DataFrame, Any, Any], dict[str, Any]]
+"""``(per-tick log, what ``prepare`` made of the study's manifest, the trial's episodes row as a named
+tuple) -> its row``."""
+
+
+def _all(episodes: pd.DataFrame, folder: Path) -> pd.DataFrame:
+    return episodes
+
+
+def _manifest(manifest: dict[str, Any]) -> Any:
+    return manifest
 
 
 def read_trial_logs(root: Path, read: TrialReader,
-                    select: Callable[[pd.DataFrame, Path], pd.DataFrame] = lambda episodes, folder: episodes,
+                    select: Callable[[pd.DataFrame, Path], pd.DataFrame] = _all,
+                    prepare: Callable[[dict[str, Any]], Any] = _manifest,
                     progress: bool = True, studies: list[StudyEntry] | None = None,
                     ) -> tuple[list[dict[str, Any]], int]:
     """``read`` applied to the per-tick log of every trial that ``select(episodes, folder)`` keeps, in
     every complete study under ``root``: one row per trial (the study's keys, participant, scheduler:
     the condition plus the arm's suffix, then what ``read`` returns), and how many kept trials had
-    no log. ResultsError (one line, naming the file) if ``root`` holds no complete study, no per-tick
-    logs at all, or a log ``read`` cannot use. ``studies``: :func:`studies_under` of ``root``, where the
-    caller has it already."""
+    no log. ``prepare`` turns each study's manifest, once, into what ``read`` needs of it (default:
+    the manifest). ResultsError (one line, naming the file) if ``root`` holds no complete study, no
+    per-tick logs at all, a manifest ``prepare`` cannot use or a log ``read`` cannot use. ``studies``:
+    :func:`studies_under` of ``root``, where the caller has it already."""
     from tqdm import tqdm
 
     studies = studies_under(root) if studies is None else studies
@@ -75,7 +86,10 @@ def read_trial_logs(root: Path, read: TrialReader,
         chosen = select(load_results(folder, min_conditions=1).episodes, folder)
         if chosen.empty:
             continue
-        manifest = read_manifest(folder)
+        try:
+            study = prepare(read_manifest(folder))
+        except ResultsError as error:
+            raise ResultsError(f"{folder}: {error}") from None
         for trial in chosen.itertuples(index=False):
             try:
                 path = steps_path(folder, int(trial.participant), str(trial.condition))
@@ -84,7 +98,7 @@ def read_trial_logs(root: Path, read: TrialReader,
                 continue
             log = read_steps(path)  # its own errors name the file
             try:
-                row = read(log, manifest, trial)
+                row = read(log, study, trial)
             except ResultsError as error:
                 raise ResultsError(f"{path}: {error}") from None
             rows.append({**keys, "participant": int(trial.participant), "scheduler": f"{trial.condition}{suffix}",

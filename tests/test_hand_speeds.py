@@ -47,12 +47,12 @@ def test_the_peak_is_the_first_fastest_tick_and_the_time_over_each_mark_counts_i
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.floats(0.0, 5.0), min_size=1, max_size=60))
-def test_the_peak_bounds_every_tick_and_a_higher_mark_is_passed_for_no_longer(speeds: list[float]) -> None:
+def test_the_peak_is_the_largest_tick_and_each_mark_counts_the_ticks_above_it(speeds: list[float]) -> None:
     peak = trial_peak(log_of(speeds), DT_S)
     assert peak["peak_hand_speed_mps"] == max(speeds)
-    times = [peak[f"s_over_{mark}"] for mark, _ in sorted(MARKS_MPS.items(), key=lambda item: item[1])]
-    assert all(a >= b for a, b in zip(times, times[1:]))
-    assert times[0] <= DT_S * len(speeds) + 1e-12
+    assert peak["t_s"] == pytest.approx(DT_S * (1 + speeds.index(max(speeds))))
+    for mark, mps in MARKS_MPS.items():  # the oracle: a plain count of the ticks above the mark
+        assert peak[f"s_over_{mark}"] == pytest.approx(DT_S * sum(1 for v in speeds if v > mps))
 
 
 def test_a_log_without_a_speed_is_an_error_naming_the_column() -> None:
@@ -91,6 +91,22 @@ def test_a_study_reads_every_logged_trial_and_the_summary_counts_the_marks(tmp_p
     assert row["over_reach_peak"] == 2 and row["over_iso13855"] == 1
 
 
+def test_the_time_over_a_mark_is_in_control_periods_not_in_the_logs_tick_spacing(tmp_path: Path) -> None:
+    log = log_of([0.4, 2.5, 2.5, 0.4]).assign(t_s=lambda f: 2 * f["t_s"])  # ticks 2 control periods apart
+    frame, _ = hand_peaks(_study(tmp_path / "study", {"0-policy": log}), progress=False)
+    assert frame.iloc[0]["s_over_iso13855"] == pytest.approx(2 * DT_S)  # 2 ticks of 1 / control_hz
+    assert frame.iloc[0]["t_s"] == pytest.approx(4 * DT_S)
+
+
+def test_the_99th_percentile_interpolates_the_trials_peaks_and_scenes_keep_their_order(tmp_path: Path) -> None:
+    frame = pd.DataFrame({"scene": ["b"] * 101 + ["a"], "scheduler": ["policy"] * 102,
+                          "peak_hand_speed_mps": [*np.linspace(0.0, 1.0, 101), 3.0]})
+    table = summary(frame)
+    assert table["scene"].tolist() == ["b", "a"]  # as they first appear
+    assert table.iloc[0]["p99_peak_mps"] == pytest.approx(0.99) and table.iloc[0]["max_peak_mps"] == 1.0
+    assert table.iloc[1][["trials", "over_reach_peak", "over_iso13855"]].tolist() == [1, 1, 1]
+
+
 def test_an_evaluation_names_scene_replicate_and_the_monitored_arm(tmp_path: Path) -> None:
     root = tmp_path / "eval"
     folders = evaluation(root, {"off": 1, "safe": 2})
@@ -113,6 +129,8 @@ def test_the_cli_writes_both_files(tmp_path: Path, capsys) -> None:
 @pytest.mark.parametrize(("make", "words"), [
     (lambda p: p, "not a study folder"),
     (lambda p: _study(p / "kept", {"0-policy": None}), "no per-tick logs"),
+    (lambda p: _study(p / "lost", {"0-policy": log_of([0.2]), "1-policy": None}).joinpath("steps", "0-policy.csv.gz")
+     .unlink() or p / "lost", "none of its 2 trials has a per-tick log"),
 ])
 def test_a_folder_it_cannot_read_exits_2_with_one_line(tmp_path: Path, make, words) -> None:
     result = subprocess.run([sys.executable, "-m", "analysis.hand_speeds", str(make(tmp_path))],
@@ -126,3 +144,4 @@ def test_help_names_the_folder_and_the_marks() -> None:
     result = subprocess.run([sys.executable, "-m", "analysis.hand_speeds", "--help"],
                             capture_output=True, text=True, timeout=300, cwd=REPO)
     assert result.returncode == 0 and "DIR" in result.stdout and "--no-progress" in result.stdout
+    assert "over_reach_peak" in result.stdout and "over_iso13855" in result.stdout

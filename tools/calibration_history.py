@@ -192,8 +192,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             except (ConfigError, ResultsFolderError, ValueError) as exc:
                 print(f"calibration_history.py: error: {setting}: {exc}", file=sys.stderr)
                 return 2
-    parents = {s: args.out / s for s in args.settings if (args.out / s / "replicates.json").exists()}
-    table = summarise(parents, args.replicates)
+    from analysis.load import ResultsError
+    from teaming.study.replicates import INDEX_FILE
+
+    parents = {s: args.out / s for s in args.settings if (args.out / s / INDEX_FILE).exists()}
+    try:
+        table = summarise(parents, args.replicates)
+    except ResultsError as exc:
+        print(f"calibration_history.py: error: {exc}", file=sys.stderr)
+        return 2
     if table.empty:
         print(f"calibration_history.py: error: --out {args.out}: no finished studies to summarise",
               file=sys.stderr)

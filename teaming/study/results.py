@@ -27,7 +27,7 @@ TRIALS_DIR = "trials"
 """Per trial, ``<participant>-<condition>.json``: its row and metrics, written last (the mark it is whole)."""
 STEPS_DIR = "steps"
 """Per trial, its per-tick log, ``<participant>-<condition>`` with the suffix of its format."""
-STEPS_SUFFIXES = {"parquet": ".parquet", "csv.gz": ".csv.gz"}
+STEPS_SUFFIX_BY_FORMAT = {"parquet": ".parquet", "csv.gz": ".csv.gz"}
 """The per-tick log's file suffix by format (``steps_format``)."""
 STATUS_RUNNING = "running"
 """The manifest ``status`` while trials run (or of a study killed before it could say otherwise)."""
@@ -102,7 +102,7 @@ class ResultsFolder:
 
     def steps(self, trial: PlannedTrial, steps_format: str) -> Path:
         """The trial's per-tick log, ``steps/<participant>-<condition>.parquet`` (or ``.csv.gz``)."""
-        suffix = STEPS_SUFFIXES["parquet" if steps_format == "parquet" else "csv.gz"]
+        suffix = STEPS_SUFFIX_BY_FORMAT["parquet" if steps_format == "parquet" else "csv.gz"]
         return self.root / STEPS_DIR / f"{trial.key}{suffix}"
 
     def make(self) -> None:

@@ -26,7 +26,7 @@ from typing import Any
 import pandas as pd
 
 from analysis import cli
-from analysis.document import Heading, Paragraph, Table, to_markdown
+from analysis.document import write_table_and_summary
 from analysis.load import ResultsError, read_manifest
 from analysis.safety_folder import ordered
 from analysis.steps import metrics_config
@@ -118,21 +118,16 @@ def write_closest_approaches(root: Path, out: Path, under_m: float, progress: bo
     studies = studies_under(root)
     frame, missing = closest_approaches(root, under_m, progress, studies)
     hand_still_mps = metrics_config(read_manifest(studies[0][1])).idle_speed_mps
-    table = summary(frame, hand_still_mps)
-    out.mkdir(parents=True, exist_ok=True)
-    frame.to_csv(out / "closest_approach.csv", index=False)
+    table = summary(frame, hand_still_mps).round({"median_t_s": 1, "median_distance_cm": 1})
     lost = f" {missing} near-miss trial(s) without a per-tick log left out." if missing else ""
-    shown = table.round({"median_t_s": 1, "median_distance_cm": 1})
-    blocks = [
-        Heading("Where the near misses happen", 1),
-        Paragraph(f"From {root}: every trial whose exact distance (min_distance_m) came under {under_m:g} m, read "
-                  f"at the tick of its closest approach.{lost} waiting: the person waiting for a box; "
-                  "waiting_at_robot_box: for the robot's goal box; tool_still: the tool slower than "
-                  "[metrics] robot_idle_speed_mps; hand_still: the hand slower than [metrics] idle_speed_mps "
-                  f"({hand_still_mps:g} m/s). One row per trial in closest_approach.csv."),
-        Table(shown, "near-miss trials at their closest tick"),
-    ]
-    (out / "closest_approach.md").write_text(to_markdown(blocks))
+    write_table_and_summary(
+        out, "closest_approach", frame, "Where the near misses happen",
+        f"From {root}: every trial whose exact distance (min_distance_m) came under {under_m:g} m, read "
+        f"at the tick of its closest approach.{lost} waiting: the person waiting for a box; "
+        "waiting_at_robot_box: for the robot's goal box; tool_still: the tool slower than "
+        "[metrics] robot_idle_speed_mps; hand_still: the hand slower than [metrics] idle_speed_mps "
+        f"({hand_still_mps:g} m/s). One row per trial in closest_approach.csv.",
+        table, "near-miss trials at their closest tick")
     return (f"wrote closest_approach.csv and closest_approach.md in {out} ({len(frame)} trial(s) under "
             f"{under_m:g} m" + (f", {missing} without a per-tick log" if missing else "") + ")")
 

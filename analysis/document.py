@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import html
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Sequence, Union
 
 import pandas as pd
@@ -138,3 +139,12 @@ def to_html(blocks: Sequence[Block], title: str) -> str:
         + "\n".join(body)
         + "\n</body></html>\n"
     )
+
+
+def write_table_and_summary(out: Path, stem: str, rows: pd.DataFrame, title: str, text: str,
+                            summary: pd.DataFrame, caption: str) -> None:
+    """Write ``out/<stem>.csv`` (``rows``, one per trial) and ``out/<stem>.md`` (``title``, ``text``
+    and the ``summary`` table under ``caption``), making ``out`` if need be."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows.to_csv(out / f"{stem}.csv", index=False)
+    (out / f"{stem}.md").write_text(to_markdown([Heading(title, 1), Paragraph(text), Table(summary, caption)]))

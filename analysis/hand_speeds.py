@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from analysis import cli
-from analysis.document import Heading, Paragraph, Table, to_markdown
+from analysis.document import write_table_and_summary
 from analysis.load import ResultsError
 from analysis.safety_folder import ordered
 from analysis.steps import control_dt_s
@@ -101,22 +101,17 @@ def summary(frame: pd.DataFrame) -> pd.DataFrame:
 def write_hand_speeds(root: Path, out: Path, progress: bool = True) -> str:
     """Read ``root``, write ``hand_speeds.csv`` and ``.md`` into ``out``; the line to print."""
     frame, missing = hand_peaks(root, progress)
-    table = summary(frame)
-    out.mkdir(parents=True, exist_ok=True)
-    frame.to_csv(out / "hand_speeds.csv", index=False)
+    table = summary(frame).round({"median_peak_mps": 2, "p99_peak_mps": 2, "max_peak_mps": 2})
     lost = f" {missing} trial(s) without a per-tick log left out." if missing else ""
-    blocks = [
-        Heading("How fast the simulated hands move", 1),
-        Paragraph(f"From {root}: each trial's peak true hand speed (hand_speed_mps), from its per-tick log.{lost} "
-                  f"over_reach_peak: trials whose peak is above {REACH_PEAK_MPS:g} m/s, the upper end of the "
-                  "peaks of motion-captured table-top reaches (FACTS.md); over_iso13855: above "
-                  f"{ISO13855_REACHING_SPEED_MPS:g} m/s, ISO 13855's approach speed of a hand within 0.5 m, "
-                  "which the monitor's iso13855 rule assumes. One row per trial in hand_speeds.csv, with the "
-                  "tick of the peak and the seconds above each mark."),
-        Table(table.round({"median_peak_mps": 2, "p99_peak_mps": 2, "max_peak_mps": 2}),
-              "peak hand speed per trial"),
-    ]
-    (out / "hand_speeds.md").write_text(to_markdown(blocks))
+    write_table_and_summary(
+        out, "hand_speeds", frame, "How fast the simulated hands move",
+        f"From {root}: each trial's peak true hand speed (hand_speed_mps), from its per-tick log.{lost} "
+        f"over_reach_peak: trials whose peak is above {REACH_PEAK_MPS:g} m/s, the upper end of the "
+        "peaks of motion-captured table-top reaches (FACTS.md); over_iso13855: above "
+        f"{ISO13855_REACHING_SPEED_MPS:g} m/s, ISO 13855's approach speed of a hand within 0.5 m, "
+        "which the monitor's iso13855 rule assumes. One row per trial in hand_speeds.csv, with the "
+        "tick of the peak and the seconds above each mark.",
+        table, "peak hand speed per trial")
     over = int((pd.to_numeric(frame["peak_hand_speed_mps"]) > ISO13855_REACHING_SPEED_MPS).sum()) if len(frame) else 0
     return (f"wrote hand_speeds.csv and hand_speeds.md in {out} ({len(frame)} trial(s), {over} above "
             f"{ISO13855_REACHING_SPEED_MPS:g} m/s" + (f", {missing} without a per-tick log" if missing else "") + ")")

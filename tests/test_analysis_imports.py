@@ -76,7 +76,7 @@ def test_libraries_do_not_import_the_command_lines() -> None:
     command_lines = {"analysis.report", "analysis.seeds", "analysis.stats", "analysis.figures", "analysis.timeline",
                      "analysis.replicate", "analysis.sensitivity", "analysis.populations",
                      "analysis.safety_table", "analysis.teleop_kinds", "analysis.closest_approach",
-                     "analysis.hand_speeds"}
+                     "analysis.hand_speeds", "analysis.robot_time"}
     allowed = {"analysis.report": {"analysis.figures"}}  # the report page holds the figures
     for module, imported in import_graph().items():
         assert not (imported & command_lines) - allowed.get(module, set()), (module, imported & command_lines)

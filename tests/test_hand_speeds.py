@@ -4,7 +4,6 @@ exit-2 lines."""
 
 from __future__ import annotations
 
-import json
 import math
 import subprocess
 import sys
@@ -16,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from results_folders import evaluation
+from results_folders import evaluation, study
 
 from analysis.hand_speeds import MARKS_MPS, REACH_PEAK_MPS, hand_peaks, main, summary, trial_peak
 from teaming.safety.ssm import ISO13855_REACHING_SPEED_MPS
@@ -64,20 +63,8 @@ def test_a_log_without_a_speed_is_an_error_naming_the_column() -> None:
 
 def _study(folder: Path, trials: dict[str, pd.DataFrame | None], status: str = "complete") -> Path:
     """A results folder: ``trials`` maps '<participant>-<condition>' to its per-tick log (None: not kept)."""
-    folder.mkdir(parents=True)
-    if any(log is not None for log in trials.values()):
-        (folder / "steps").mkdir()
-    conditions = sorted({key.split("-", 1)[1] for key in trials})
-    (folder / "manifest.json").write_text(json.dumps({"status": status, "conditions": conditions,
-                                                      "config": {"episode": {"control_hz": 1 / DT_S}}}))
-    rows = []
-    for key, log in trials.items():
-        participant, condition = key.split("-", 1)
-        rows.append({"participant": int(participant), "condition": condition, "min_distance_m": 0.3})
-        if log is not None:
-            log.to_csv(folder / "steps" / f"{key}.csv.gz", index=False)
-    pd.DataFrame(rows).to_csv(folder / "episodes.csv", index=False)
-    return folder
+    return study(folder, trials, {"episode": {"control_hz": 1 / DT_S}}, status=status,
+                 episode={"min_distance_m": 0.3})
 
 
 def test_a_study_reads_every_logged_trial_and_the_summary_counts_the_marks(tmp_path: Path) -> None:

@@ -23,6 +23,7 @@ import pandas as pd
 from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
 from analysis.load import ResultsError, flags, load_results
+from analysis.replication import CONFIDENCE, wilson_interval
 from analysis.safety_folder import evaluation_studies, ordered
 from teaming import paper
 from teaming.arguments import OneLineParser
@@ -119,7 +120,10 @@ def studies_needed(scene: str) -> int:
 
 def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame:
     """Per scene, ``scheduler``'s standing against issue 20's goals: each measure, whether every goal
-    and the study count are met (``met``), and ``shortfall``, the goals missed and by how much."""
+    and the study count are met (``met``), and ``shortfall``, the goals missed and by how much. With
+    the counts, how far they can be trusted: ``contact_rate_ci_high`` and
+    ``under_8cm_paper_rate_ci_high``, the upper end of the Wilson interval (``CONFIDENCE``) of the
+    per-trial probability (trials of a study are distinct participants, and studies distinct seeds)."""
     rows = []
     for row in table[table["scheduler"] == scheduler].itertuples(index=False):
         needed = studies_needed(row.scene)
@@ -143,12 +147,17 @@ def goals_table(table: pd.DataFrame, scheduler: str = FAST_SAFE) -> pd.DataFrame
             misses.append(f"{int(row.studies)} of the {needed} studies needed")
         rows.append({"scene": row.scene, "scheduler": scheduler, "studies": int(row.studies),
                      "studies_needed": needed, "contact_trials": int(row.contact_trials),
-                     "under_8cm_paper": int(row.under_8cm_paper), "not_completed_trials": not_completed,
+                     "contact_rate_ci_high": wilson_interval(int(row.contact_trials), int(row.trials))[1],
+                     "under_8cm_paper": int(row.under_8cm_paper),
+                     "under_8cm_paper_rate_ci_high": wilson_interval(int(row.under_8cm_paper),
+                                                                     int(row.paper_trials))[1],
+                     "not_completed_trials": not_completed,
                      "robot_time_ratio": ratio,
                      "ratio_studies": int(getattr(row, "ratio_studies", row.studies)), "idle_s": idle,
                      "goals_met": goals_met, "met": not misses, "shortfall": "; ".join(misses) or "-"})
     return pd.DataFrame(rows, columns=["scene", "scheduler", "studies", "studies_needed", "contact_trials",
-                                       "under_8cm_paper", "not_completed_trials", "robot_time_ratio", "ratio_studies",
+                                       "contact_rate_ci_high", "under_8cm_paper", "under_8cm_paper_rate_ci_high",
+                                       "not_completed_trials", "robot_time_ratio", "ratio_studies",
                                        "idle_s", "goals_met", "met", "shortfall"])
 
 
@@ -157,7 +166,9 @@ def _shown(frame: pd.DataFrame) -> pd.DataFrame:
     out = frame.copy().astype(object)
     for column in frame.columns:
         values = frame[column]
-        if column in ("robot_time_ratio",):
+        if column.endswith("_ci_high"):
+            out[column] = [f"{100 * v:.2f} %" if pd.notna(v) else None for v in values]
+        elif column in ("robot_time_ratio",):
             out[column] = [f"{v:.3f}" if pd.notna(v) else None for v in values]
         elif column.endswith("_s"):
             out[column] = [f"{v:.2f}" if pd.notna(v) else None for v in values]
@@ -190,7 +201,10 @@ def write_tables(root: Path, out: Path) -> str:
                   f"time <= {MAX_ROBOT_TIME_RATIO:g} x fixed, idle <= {MAX_IDLE_S:g} s, in at least "
                   f"{STUDIES_NEEDED[DEFAULT_SCENE]} studies of the default scene and {STUDIES_NEEDED_VARIED} of "
                   "each varied one, and no trial stalled or ran to the time limit (issue 20: no scheduler "
-                  "stalls). goals_met: those goals; met: and enough studies."),
+                  "stalls). goals_met: those goals; met: and enough studies. contact_rate_ci_high, "
+                  "under_8cm_paper_rate_ci_high: the upper end of the "
+                  f"{100 * CONFIDENCE:g} % Wilson interval of the per-trial probability: a higher rate would "
+                  "rarely give counts this low."),
         Table(_shown(goals), f"{FAST_SAFE} against the goals, per scene"),
     ]
     (out / "safety_table.md").write_text(to_markdown(blocks))

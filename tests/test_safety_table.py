@@ -88,6 +88,22 @@ def test_the_goals_say_which_are_missed_and_by_how_much(episodes: pd.DataFrame) 
     assert "2 of the 100 studies needed" in goals.shortfall
 
 
+
+def test_the_goals_bound_each_rate_by_the_upper_end_of_its_wilson_interval(episodes: pd.DataFrame) -> None:
+    from scipy.stats import binomtest
+
+    goals = goals_table(safety_table(episodes)).iloc[0]  # the safe scheduler: 0 contacts in 3 trials,
+    wilson_high = binomtest(0, 3).proportion_ci(confidence_level=0.95, method="wilson").high  # 1 of 2 under 8 cm
+    assert goals.contact_rate_ci_high == pytest.approx(wilson_high)
+    assert goals.under_8cm_paper_rate_ci_high == pytest.approx(
+        binomtest(1, 2).proportion_ci(confidence_level=0.95, method="wilson").high)
+    # the rule of three's neighbourhood: no event in 2,600 trials bounds the rate near 3 / 2,600
+    rows = [trial(r, "policy_fast+ssm", p, robot_s=40.0, idle_s=0.3, stop_s=0.0, violations=0.0)
+            for r in range(100) for p in range(26)]
+    many = goals_table(safety_table(pd.DataFrame(rows))).iloc[0]
+    assert 3 / 2600 < many.contact_rate_ci_high < 4 / 2600 and many.contact_rate_ci_high < goals.contact_rate_ci_high
+
+
 def test_a_scheduler_meeting_every_goal_in_enough_studies_is_met() -> None:
     rows = [trial(r, s, 0, robot_s=40.0, idle_s=MAX_IDLE_S, stop_s=0.0, violations=0.0, scene="row_far")
             for r in range(20) for s in ("fixed", "policy_fast+ssm")]

@@ -24,6 +24,7 @@ from analysis import cli
 from analysis.document import Heading, Paragraph, Table, to_markdown
 from analysis.load import ResultsError, flags, load_results
 from analysis.replication import CONFIDENCE, wilson_interval
+from analysis.safety_figure import write_goals_figure
 from analysis.safety_folder import evaluation_studies, ordered
 from teaming import paper
 from teaming.arguments import OneLineParser
@@ -208,8 +209,9 @@ def write_tables(root: Path, out: Path) -> str:
         Table(_shown(goals), f"{FAST_SAFE} against the goals, per scene"),
     ]
     (out / "safety_table.md").write_text(to_markdown(blocks))
+    write_goals_figure(table, out, MAX_ROBOT_TIME_RATIO, MAX_IDLE_S)
     studies = int(episodes.groupby(["scene", "arm", "replicate"]).ngroups)  # a study: one arm of one replicate
-    return (f"wrote safety_table.csv, safety_goals.csv and safety_table.md in {out} ({studies} studies"
+    return (f"wrote safety_table.csv, safety_goals.csv, safety_table.md and safety_goals.png in {out} ({studies} studies"
             + (f", {left_out} not complete left out" if left_out else "") + ")")
 
 

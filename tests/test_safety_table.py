@@ -104,6 +104,20 @@ def test_the_goals_bound_each_rate_by_the_upper_end_of_its_wilson_interval(episo
     assert 3 / 2600 < many.contact_rate_ci_high < 4 / 2600 and many.contact_rate_ci_high < goals.contact_rate_ci_high
 
 
+def test_the_figure_draws_every_scheduler_in_every_scene_it_ran_and_the_goal_region(episodes: pd.DataFrame) -> None:
+    from analysis.safety_figure import goals_figure
+
+    table = safety_table(pd.concat([episodes, episodes.assign(scene="row_far")], ignore_index=True))
+    rates, times = goals_figure(table, 1.05, MAX_IDLE_S).axes
+    assert [t.get_text() for t in rates.get_legend().get_texts()] == ["fixed", "policy_fast+ssm"]
+    assert [t.get_text() for t in rates.get_yticklabels()] == ["default", "row_far"]
+    points = [container.lines[0].get_xdata() for container in rates.containers]
+    assert [len(x) for x in points] == [2, 2]  # one point per scene, per scheduler
+    assert any(len(c.get_offsets()) == 2 for c in times.collections)  # the safe scheduler in both scenes
+    assert [c.get_label() for c in times.collections if c.get_label().startswith("goals:")] == [
+        f"goals: ratio <= 1.05, idle <= {MAX_IDLE_S:g} s"]
+
+
 def test_a_scheduler_meeting_every_goal_in_enough_studies_is_met() -> None:
     rows = [trial(r, s, 0, robot_s=40.0, idle_s=MAX_IDLE_S, stop_s=0.0, violations=0.0, scene="row_far")
             for r in range(20) for s in ("fixed", "policy_fast+ssm")]
@@ -190,7 +204,9 @@ def test_the_paper_exclusion_is_per_study_not_pooled_over_the_arms(tmp_path: Pat
     assert result.loc["policy_fast+ssm"].paper_trials == 3 and result.loc["policy_fast+ssm"].under_8cm_paper == 1
     line = write_tables(root, root)
     assert "(6 studies, 1 not complete left out)" in line  # off 2 + ssm 1 + safe 3: a study is an arm of a replicate
-    assert {"safety_table.csv", "safety_goals.csv", "safety_table.md"} <= {p.name for p in root.iterdir()}
+    assert {"safety_table.csv", "safety_goals.csv", "safety_table.md", "safety_goals.png"} <= {
+        p.name for p in root.iterdir()}
+    assert (root / "safety_goals.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "policy_fast+ssm" in (root / "safety_table.md").read_text()
 
 

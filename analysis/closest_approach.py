@@ -88,12 +88,8 @@ def closest_approaches(root: Path, under_m: float = paper.COLLISION_THRESHOLD_M,
     """One row per trial under ``root`` whose ``min_distance_m`` is under ``under_m`` (scene and replicate
     where DIR has them, participant, scheduler, min_distance_m, contact, then :func:`closest_tick`), and
     how many such trials had no per-tick log."""
-    rows, missing = read_trial_logs(root, _closest_state, _near_misses(under_m), _robot_still_mps, progress, studies)
-    columns = ["scene", "replicate", "participant", "scheduler", "min_distance_m", "contact", *TICK_COLUMNS,
-               "waiting_at_robot_box", "tool_still"]
-    present = {key for row in rows for key in row}
-    frame = pd.DataFrame(rows).reindex(columns=[c for c in columns if c in present] or columns)
-    return frame, missing
+    columns = ["min_distance_m", "contact", *TICK_COLUMNS, "waiting_at_robot_box", "tool_still"]
+    return read_trial_logs(root, _closest_state, columns, _near_misses(under_m), _robot_still_mps, progress, studies)
 
 
 def summary(frame: pd.DataFrame, hand_still_mps: float) -> pd.DataFrame:

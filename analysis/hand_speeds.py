@@ -70,14 +70,8 @@ def _trial_peak(log: pd.DataFrame, manifest: dict[str, Any], trial: Any) -> dict
 def hand_peaks(root: Path, progress: bool = True) -> tuple[pd.DataFrame, int]:
     """One row per trial under ``root`` with a per-tick log (scene and replicate where DIR has them,
     participant, scheduler, then :func:`trial_peak`), and how many trials had none."""
-    rows, missing = read_trial_logs(root, _trial_peak, progress=progress)
-    if not rows:
-        raise ResultsError(f"{root}: none of its {missing} trials has a per-tick log; expected the studies' "
-                           "own results folders (kept summaries have none)")
-    columns = ["scene", "replicate", "participant", "scheduler", "peak_hand_speed_mps", *PEAK_COLUMNS,
-               *(f"s_over_{mark}" for mark in MARKS_MPS)]
-    present = {key for row in rows for key in row}
-    return pd.DataFrame(rows).reindex(columns=[c for c in columns if c in present] or columns), missing
+    columns = ["peak_hand_speed_mps", *PEAK_COLUMNS, *(f"s_over_{mark}" for mark in MARKS_MPS)]
+    return read_trial_logs(root, _trial_peak, columns, progress=progress, need_a_log=True)
 
 
 def summary(frame: pd.DataFrame) -> pd.DataFrame:

@@ -74,14 +74,9 @@ def _trial_parts(log: pd.DataFrame, study: tuple[dict[str, Any], float], trial: 
 def robot_times(root: Path, progress: bool = True) -> tuple[pd.DataFrame, int]:
     """One row per trial under ``root`` with a per-tick log (scene and replicate where DIR has them,
     participant, scheduler, robot_duration_s, then :func:`time_parts`), and how many had none."""
-    rows, missing = read_trial_logs(root, _trial_parts, prepare=_study_thresholds, progress=progress)
-    if not rows:
-        raise ResultsError(f"{root}: none of its {missing} trials has a per-tick log; expected the studies' "
-                           "own results folders (kept summaries have none)")
-    columns = ["scene", "replicate", "participant", "scheduler", "robot_duration_s", *PARTS, "s_working",
-               "s_protective_stop"]
-    present = {key for row in rows for key in row}
-    return pd.DataFrame(rows).reindex(columns=[c for c in columns if c in present]), missing
+    columns = ["robot_duration_s", *PARTS, "s_working", "s_protective_stop"]
+    return read_trial_logs(root, _trial_parts, columns, prepare=_study_thresholds, progress=progress,
+                           need_a_log=True)
 
 
 def summary(frame: pd.DataFrame) -> pd.DataFrame:

@@ -20,7 +20,8 @@ import pandas as pd  # noqa: E402  (after the backend is chosen)
 from matplotlib.figure import Figure  # noqa: E402
 
 from analysis.replication import wilson_interval  # noqa: E402
-from teaming.study.scenes import ARMS, FAST_SAFE  # noqa: E402
+from analysis.safety_folder import scheduler_order  # noqa: E402
+from teaming.study.scenes import FAST_SAFE  # noqa: E402
 
 DPI = 100
 """Pixels per inch of the PNG."""
@@ -31,7 +32,8 @@ REFERENCE = "policy"
 
 
 def _schedulers(table: pd.DataFrame) -> list[str]:
-    order = [f"{c}{arm.suffix}" for arm in ARMS.values() for c in arm.conditions]
+    """The table's schedulers in ``ARMS`` order, others after by name."""
+    order = scheduler_order()
     present = list(dict.fromkeys(table["scheduler"]))
     return [s for s in order if s in present] + sorted(s for s in present if s not in order)
 

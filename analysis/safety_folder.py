@@ -39,11 +39,16 @@ def evaluation_studies(root: Path) -> tuple[list[tuple[str, str, int, Path]], li
     return studies, scenes, left_out
 
 
+def scheduler_order() -> list[str]:
+    """Every scheduler an evaluation runs, as its tables name them (condition plus the arm's suffix),
+    in ``ARMS`` order."""
+    return [f"{c}{arm.suffix}" for arm in ARMS.values() for c in arm.conditions]
+
+
 def ordered(table: pd.DataFrame, scenes: Sequence[str] | None = None) -> pd.DataFrame:
     """``table``'s rows by scene (``scenes``' order, else first appearance; a table may have no scene
     column), then scheduler in ``ARMS`` order (others after, by name)."""
-    order = [f"{c}{arm.suffix}" for arm in ARMS.values() for c in arm.conditions]
-    rank = {s: i for i, s in enumerate(order)}
+    rank = {s: i for i, s in enumerate(scheduler_order())}
     keyed = table.assign(_c=table["scheduler"].map(rank).fillna(len(rank)))
     keys = ["_c", "scheduler"]
     if "scene" in table.columns:

@@ -18,8 +18,7 @@ import pandas as pd
 
 from analysis.load import ResultsError, config_section
 from teaming.metrics import MetricsConfig
-from teaming.study.results import STEPS_DIR
-from teaming.study.results import STEPS_SUFFIX_BY_FORMAT
+from teaming.study.results import STEPS_DIR, STEPS_SUFFIX_BY_FORMAT
 
 STEPS_SUFFIXES: tuple[str, ...] = tuple(STEPS_SUFFIX_BY_FORMAT.values())
 """Suffixes of a trial's steps file, in the order they are looked for (Parquet first)."""

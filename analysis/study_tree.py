@@ -11,7 +11,7 @@ which :func:`read_trial_logs` walks, study by study and trial by trial, through 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -60,17 +60,22 @@ def _manifest(manifest: dict[str, Any]) -> Any:
     return manifest
 
 
-def read_trial_logs(root: Path, read: TrialReader,
+KEY_COLUMNS: tuple[str, ...] = ("scene", "replicate", "participant", "scheduler")
+"""The columns that say which trial a row is (``scene`` and ``replicate`` where the folder has them)."""
+
+
+def read_trial_logs(root: Path, read: TrialReader, columns: Sequence[str],
                     select: Callable[[pd.DataFrame, Path], pd.DataFrame] = _all,
                     prepare: Callable[[dict[str, Any]], Any] = _manifest,
                     progress: bool = True, studies: list[StudyEntry] | None = None,
-                    ) -> tuple[list[dict[str, Any]], int]:
+                    need_a_log: bool = False) -> tuple[pd.DataFrame, int]:
     """``read`` applied to the per-tick log of every trial that ``select(episodes, folder)`` keeps, in
-    every complete study under ``root``: one row per trial (the study's keys, participant, scheduler:
-    the condition plus the arm's suffix, then what ``read`` returns), and how many kept trials had
-    no log. ``prepare`` turns each study's manifest, once, into what ``read`` needs of it (default:
-    the manifest). ResultsError (one line, naming the file) if ``root`` holds no complete study, no
-    per-tick logs at all, a manifest ``prepare`` cannot use or a log ``read`` cannot use. ``studies``:
+    every complete study under ``root``: one row per trial, with the :data:`KEY_COLUMNS` the folder
+    has and then ``columns``, what ``read`` returns (every column when no trial is kept); and how
+    many kept trials had no log. ``prepare`` turns each study's manifest, once, into what ``read``
+    needs of it (default: the manifest). ResultsError (one line, naming the file) if ``root`` holds no
+    complete study, no per-tick logs at all, a manifest ``prepare`` cannot use or a log ``read``
+    cannot use, and, with ``need_a_log``, if no kept trial has a log. ``studies``:
     :func:`studies_under` of ``root``, where the caller has it already."""
     from tqdm import tqdm
 
@@ -103,4 +108,9 @@ def read_trial_logs(root: Path, read: TrialReader,
                 raise ResultsError(f"{path}: {error}") from None
             rows.append({**keys, "participant": int(trial.participant), "scheduler": f"{trial.condition}{suffix}",
                          **row})
-    return rows, missing
+    if need_a_log and not rows:
+        raise ResultsError(f"{root}: none of its {missing} trials has a per-tick log; expected the studies' "
+                           "own results folders (kept summaries have none)")
+    every = [*KEY_COLUMNS, *columns]
+    present = {key for row in rows for key in row}
+    return pd.DataFrame(rows).reindex(columns=[c for c in every if c in present] or every), missing
